@@ -1,10 +1,13 @@
 """Typed errors raised by walkerlab.
 
 Every failure the library can diagnose raises one of these, with a message that says what
-to change. Catch :class:`WalkerlabError` to handle all of them.
+to change. Catch :class:`WalkerlabError` to handle all of them. Errors raised while
+integrating carry the partial result as ``error.trajectory``, so nothing computed is lost.
 """
 
-__all__ = ["WalkerlabError", "ClaimError"]
+__all__ = ["WalkerlabError", "ClaimError", "ModelError", "IntegrationError", "StepSizeError",
+           "MaxStepsError", "NonFiniteStateError", "EventError", "ZenoError", "SectionError",
+           "ConvergenceError", "ContinuationError"]
 
 
 class WalkerlabError(Exception):
@@ -13,3 +16,72 @@ class WalkerlabError(Exception):
 
 class ClaimError(WalkerlabError, ValueError):
     """A claim record is malformed: unknown id, wrong notebook, duplicate, or missing claims."""
+
+
+class ModelError(WalkerlabError, ValueError):
+    """A model definition or its inputs are inconsistent (names, sizes, kernel signatures)."""
+
+
+class IntegrationError(WalkerlabError, RuntimeError):
+    """Integration stopped before reaching its goal.
+
+    Attributes
+    ----------
+    trajectory : walkerlab.Trajectory or None
+        Everything computed up to the failure.
+    """
+
+    def __init__(self, message, trajectory=None):
+        super().__init__(message)
+        self.trajectory = trajectory
+
+
+class StepSizeError(IntegrationError):
+    """The step size fell below the resolution of the time variable (stiff or singular)."""
+
+
+class MaxStepsError(IntegrationError):
+    """More steps than ``max_steps`` were needed."""
+
+
+class NonFiniteStateError(IntegrationError):
+    """The state became NaN or infinite (a singular vector field or a diverging solution)."""
+
+
+class EventError(IntegrationError):
+    """Events misbehaved: too many events (``max_events``)."""
+
+
+class ZenoError(EventError):
+    """Chattering: events accumulate in time (a Zeno sequence) without the state settling."""
+
+
+class SectionError(IntegrationError):
+    """A Poincaré section was not reached (the orbit fell, or left the section's domain)."""
+
+
+class ConvergenceError(WalkerlabError, RuntimeError):
+    """Newton's method (or another iteration) did not converge.
+
+    Attributes
+    ----------
+    history : list of dict
+        One entry per iteration: residual norm, step norm and whatever else was measured.
+    """
+
+    def __init__(self, message, history=None):
+        super().__init__(message)
+        self.history = history or []
+
+
+class ContinuationError(WalkerlabError, RuntimeError):
+    """Continuation could not proceed (step size underflow); the partial branch is attached.
+
+    Attributes
+    ----------
+    branch : walkerlab.Branch or None
+    """
+
+    def __init__(self, message, branch=None):
+        super().__init__(message)
+        self.branch = branch

@@ -1,0 +1,162 @@
+"""PoincareMap: the return map of a hybrid flow to a section given as one of its events.
+
+The section is an event of the system, e.g. heel strike, a hip-angle crossing, or a
+forcing phase. The map takes the state just after that event's reset to the state just
+after its ``period``-th next occurrence. Its Jacobian comes from the variational equations
+with a saltation matrix at every event (thesis eqs 2.28–2.31); at the section itself the
+flow direction is projected out:
+
+    ∂P = M − f⁺ (h_x S⁻) / (h_x f⁻),    ∂P/∂p = M_p − f⁺ (h_x S_p⁻ + h_p) / (h_x f⁻),
+
+where ``M`` is the full monodromy matrix (with the section's own saltation matrix, so it has
+the trivial multiplier 1 along the flow), ``S⁻`` the state-transition matrix just before the
+last section crossing and ``f∓`` the vector field before and after its reset.
+
+Coordinates that are cyclic (a walker's position down the slope) or fixed by the section
+(a forcing phase on a stroboscopic section) can be left out of the map with ``free``: they
+are then held at their ``reference`` values at the start of every return.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from ..errors import ModelError, SectionError
+from ..hybrid.integrate import integrate
+from ..hybrid.system import HybridSystem
+from .maps import Map, MapEvaluation
+
+__all__ = ["PoincareMap"]
+
+
+class PoincareMap(Map):
+    """Return map of a hybrid system to one of its events.
+
+    Parameters
+    ----------
+    system : HybridSystem
+    section : str
+        Name of the event that defines the section.
+    period : int
+        Number of section crossings per map iterate (period-n maps).
+    s0 : mapping or array-like, optional
+        Discrete state just after the section event (default: the model's defaults).
+    free : sequence of str or int, optional
+        State components that are the map's coordinates (default: all).
+    reference : mapping or array-like, optional
+        Full state supplying the components that are not free (default zeros).
+    shift : mapping of state name to value, optional
+        Advance of a free component per iterate that does not count as a change (e.g.
+        ``{"theta": 2*np.pi}`` for an unwrapped phase); see :class:`~walkerlab.Map`.
+    p : mapping, optional
+        Parameter values that replace the model's defaults for this map.
+    t_max : float
+        Longest time allowed for ``period`` returns; a longer one raises SectionError.
+    min_return_time : float
+        Crossings of the section earlier than this after the start are ignored, so that a
+        start slightly off the section (Newton iterates, finite differences) does not count
+        as an immediate return; it must be shorter than any genuine return.
+    integrator : mapping, optional
+        Keyword arguments for :func:`walkerlab.integrate` (``rtol``, ``atol``, ``method``, ...).
+    """
+
+    def __init__(self, system: HybridSystem, section: str, *, period: int = 1, s0=None,
+                 free: Sequence[str | int] | None = None, reference=None,
+                 shift: Mapping[str, float] | None = None, p: Mapping | None = None,
+                 t_max: float = 100.0, min_return_time: float = 1e-3,
+                 integrator: Mapping | None = None):
+        if period < 1:
+            raise ModelError(f"period must be >= 1, got {period}")
+        self.system = system
+        self.section = section
+        self.section_index = system.event_index(section)
+        self.period = int(period)
+        self.s0 = system.discrete_vector(s0)
+        if free is None:
+            self.free = np.arange(system.n)
+        else:
+            self.free = np.array([system.state_index(f) if isinstance(f, str) else int(f)
+                                  for f in free], dtype=np.int64)
+        self.dim = self.free.size
+        self.reference = (np.zeros(system.n) if reference is None
+                          else system.state_vector(reference))
+        self.shift = np.zeros(self.dim)
+        for name, value in (shift or {}).items():
+            where = np.flatnonzero(self.free == system.state_index(name))
+            if not where.size:
+                raise ModelError(f"shift given for {name!r}, which is not a free coordinate")
+            self.shift[where[0]] = float(value)
+        self.parameter_names = system.parameter_names
+        self._defaults = system.parameter_vector(p)
+        self.t_max = float(t_max)
+        self.min_return_time = float(min_return_time)
+        self.integrator = dict(integrator or {})
+        self.coordinate_names = tuple(system.states[i] for i in self.free)
+
+    def default_parameters(self) -> np.ndarray:
+        return self._defaults.copy()
+
+    def with_period(self, period: int) -> "PoincareMap":
+        """The same map iterated ``period`` times per evaluation."""
+        return PoincareMap(self.system, self.section, period=period, s0=self.s0,
+                           free=self.free, reference=self.reference,
+                           shift={self.system.states[i]: v * period / self.period
+                                  for i, v in zip(self.free, self.shift) if v},
+                           p=dict(zip(self.parameter_names, self._defaults)),
+                           t_max=self.t_max * period / self.period,
+                           min_return_time=self.min_return_time, integrator=self.integrator)
+
+    def full_state(self, z) -> np.ndarray:
+        """The full state on the section for map coordinates ``z``."""
+        x = self.reference.copy()
+        x[self.free] = z
+        return x
+
+    def _evaluate(self, z, p, jacobian, params):
+        sys = self.system
+        x0 = self.full_state(z)
+        traj = integrate(sys, x0, (0.0, self.t_max), s0=self.s0, p=p,
+                         terminal={self.section: self.period}, stm=jacobian,
+                         param_sensitivity=params,
+                         blank={self.section: self.min_return_time}, **self.integrator)
+        if traj.status != "terminal":
+            raise SectionError(f"model {sys.name!r}: the section {self.section!r} was crossed "
+                               f"{traj.occurrences[self.section]} of {self.period} times within "
+                               f"t_max={self.t_max:g} (the motion fell or left the section's "
+                               "domain); raise t_max or start nearer an orbit", traj)
+        extra = dict(time=traj.t, x=traj.x, s=traj.s, trajectory=traj,
+                     events=traj.events.sequence(), clearance=traj.closest_approach)
+        A = B = None
+        if jacobian or params:
+            last = traj.events[len(traj.events) - 1]
+            if last.index != self.section_index:
+                raise SectionError(f"the section event {self.section!r} coincided with event "
+                                   f"{last.name!r} at t={last.t:g}; choose another section", traj)
+            fm = sys.f(last.x_before, last.s_before, p)
+            fp = sys.f(traj.x, traj.s, p)
+            hx = sys.event_gradient(self.section_index, last.x_before, last.s_before, p)
+            denom = float(hx @ fm)
+            if denom == 0.0:
+                raise SectionError(f"the orbit touches the section {self.section!r} "
+                                   "tangentially: the return map is not differentiable", traj)
+            if jacobian:
+                M = traj.stm
+                DP = M - np.outer(fp, hx @ traj.stm_before_last_event) / denom
+                A = DP[np.ix_(self.free, self.free)]
+                extra["monodromy"] = M
+                extra["reduced_monodromy"] = M[np.ix_(self.free, self.free)]
+                extra["flow_direction"] = fp[self.free]
+            if params:
+                hp = sys.event_gradient_p(self.section_index, last.x_before, last.s_before, p)
+                idx = [sys.parameter_index(q) for q in params]
+                Pp = (traj.param_sensitivity
+                      - np.outer(fp, hx @ traj.param_sensitivity_before_last_event + hp[idx])
+                      / denom)
+                B = Pp[self.free]
+        return MapEvaluation(np.asarray(z, dtype=float), traj.x[self.free], A, B, p, extra)
+
+    def __repr__(self) -> str:
+        return (f"PoincareMap({self.system.name!r}, section={self.section!r}, "
+                f"period={self.period}, coordinates={list(self.coordinate_names)})")

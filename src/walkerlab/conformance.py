@@ -1,0 +1,160 @@
+"""Conformance checks for hybrid models: are a model's derivatives and monodromy right?
+
+Every model factory of walkerlab passes these checks in the test suite, and users can run
+them on their own models:
+
+>>> report = check_kernels(system, x, s, p)          # doctest: +SKIP
+>>> report.assert_ok()                                # doctest: +SKIP
+>>> check_monodromy(poincare_map, orbit.z).assert_ok()  # doctest: +SKIP
+
+``check_kernels`` compares each derivative kernel the model provides (∂f/∂x, ∂f/∂p,
+∂h_i/∂x, ∂h_i/∂p, ∂g_i/∂x, ∂g_i/∂p) with central differences of the kernel it
+differentiates. ``check_monodromy`` compares the saltation-based Jacobian of a return map
+with central differences of the map itself, and checks that the full monodromy matrix has
+the trivial multiplier 1 along the flow.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .analysis.maps import Map
+from .errors import WalkerlabError
+from .hybrid.system import HybridSystem
+from .numerics import central_difference
+
+__all__ = ["ConformanceReport", "check_kernels", "check_monodromy"]
+
+
+class ConformanceError(WalkerlabError, AssertionError):
+    """A model failed a conformance check."""
+
+
+@dataclass
+class ConformanceReport:
+    """Relative errors of each check and the tolerance.
+
+    Attributes
+    ----------
+    errors : dict
+        Check name -> relative error (max |a − b| / max(|b|, floor)).
+    rtol : float
+    """
+
+    errors: dict = field(default_factory=dict)
+    rtol: float = 1e-6
+
+    @property
+    def failed(self) -> dict:
+        return {k: v for k, v in self.errors.items() if not v <= self.rtol}
+
+    @property
+    def ok(self) -> bool:
+        return not self.failed
+
+    def assert_ok(self) -> None:
+        """Raise ConformanceError listing every failed check."""
+        if not self.ok:
+            lines = ", ".join(f"{k}: {v:.2e}" for k, v in self.failed.items())
+            raise ConformanceError(f"conformance checks failed (rtol {self.rtol:g}): {lines}")
+
+
+def _rel(a, b, floor=1e-8):
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), floor)) if b.size else 0.0
+
+
+def check_kernels(system: HybridSystem, x, s=None, p=None, *, events=None,
+                  rtol: float = 1e-6) -> ConformanceReport:
+    """Compare a model's derivative kernels with central differences at one state.
+
+    Parameters
+    ----------
+    system : HybridSystem
+    x : array-like
+        A state where the kernels are smooth (not on a switching surface of ``s``).
+    s, p : optional
+        Discrete state and parameters.
+    events : sequence of str, optional
+        Events whose gradient and reset Jacobians are checked (default: all).
+    rtol : float
+
+    Returns
+    -------
+    ConformanceReport
+        Only kernels the model provides are checked (the others *are* finite differences).
+    """
+    x = system.state_vector(x)
+    s = system.discrete_vector(s) if s is None or isinstance(s, dict) else np.asarray(s)
+    p = system.parameter_vector(p)
+    rep = ConformanceReport(rtol=rtol)
+    if system.jac is not None:
+        rep.errors["jac"] = _rel(system.jacobian(x, s, p),
+                                 central_difference(lambda v: system.f(v, s, p), x))
+    if system.rhs_p is not None:
+        rep.errors["rhs_p"] = _rel(system.jacobian_p(x, s, p),
+                                   central_difference(lambda q: system.f(x, s, q), p))
+    for name in (events or system.event_names):
+        i = system.event_index(name)
+        if system.event_grad is not None:
+            rep.errors[f"event_grad[{name}]"] = _rel(
+                system.event_gradient(i, x, s, p),
+                central_difference(lambda v: system.h(v, s, p)[i:i + 1], x)[0])
+        if system.event_grad_p is not None:
+            rep.errors[f"event_grad_p[{name}]"] = _rel(
+                system.event_gradient_p(i, x, s, p),
+                central_difference(lambda q: system.h(x, s, q)[i:i + 1], p)[0])
+        if system.reset_jac is not None:
+            rep.errors[f"reset_jac[{name}]"] = _rel(
+                system.reset_jacobian(i, x, s, p),
+                central_difference(lambda v: system.g(i, v, s, p)[0], x))
+        if system.reset_jac_p is not None:
+            rep.errors[f"reset_jac_p[{name}]"] = _rel(
+                system.reset_jacobian_p(i, x, s, p),
+                central_difference(lambda q: system.g(i, x, s, q)[0], p))
+    return rep
+
+
+def check_monodromy(fmap: Map, z, p=None, *, params=(), rtol: float = 1e-6,
+                    trivial_tol: float = 1e-7) -> ConformanceReport:
+    """Compare the saltation-based Jacobian of a return map with finite differences.
+
+    Parameters
+    ----------
+    fmap : Map
+        Usually a :class:`~walkerlab.PoincareMap`; use tight integrator tolerances
+        (``rtol`` ≲ 1e-12) so that the finite differences are accurate.
+    z : array-like
+        A point (typically a periodic orbit).
+    p : optional
+    params : sequence of str
+        Also compare ∂P/∂p for these parameters.
+    rtol : float
+    trivial_tol : float
+        Allowed distance of the full monodromy's flow multiplier from 1.
+
+    Returns
+    -------
+    ConformanceReport
+        ``monodromy`` (∂P), ``param_jacobian`` (∂P/∂p) and ``trivial_multiplier`` (|μ − 1|
+        scaled by ``rtol / trivial_tol`` so one tolerance applies).
+    """
+    ana = fmap.evaluate(z, p, jacobian=True, params=params)
+    fd = fmap.evaluate(z, p, jacobian=True, params=params, method="fd")
+    rep = ConformanceReport(rtol=rtol)
+    rep.errors["monodromy"] = _rel(ana.jacobian, fd.jacobian)
+    if params:
+        rep.errors["param_jacobian"] = _rel(ana.param_jacobian, fd.param_jacobian)
+    M = ana.extra.get("reduced_monodromy")
+    fdir = ana.extra.get("flow_direction")
+    if M is not None and fdir is not None:
+        # the flow direction is an eigenvector of M with eigenvalue 1
+        u = fdir / np.linalg.norm(fdir)
+        Mu = M @ u
+        mu = float(u @ Mu)
+        rep.errors["trivial_multiplier"] = (abs(mu - 1.0) + float(np.linalg.norm(Mu - mu * u))) \
+            * rtol / trivial_tol
+    return rep

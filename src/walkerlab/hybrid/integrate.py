@@ -1,0 +1,256 @@
+"""integrate(): simulate a hybrid system, optionally with sensitivities.
+
+See :mod:`walkerlab.hybrid.core` for the algorithm and its guarantees.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Mapping
+
+import numpy as np
+
+from ..errors import (EventError, IntegrationError, MaxStepsError, ModelError,
+                      NonFiniteStateError, StepSizeError, ZenoError)
+from . import core
+from . import kernels as K
+from .system import HybridSystem
+from .tableaus import tableau
+from .trajectory import EventLog, Trajectory
+
+__all__ = ["integrate"]
+
+_STATUS_NAMES = {core.STATUS_END: "end", core.STATUS_TERMINAL: "terminal",
+                 core.STATUS_MAX_STEPS: "max_steps", core.STATUS_STEP_TOO_SMALL: "step_too_small",
+                 core.STATUS_ZENO: "zeno", core.STATUS_MAX_EVENTS: "max_events",
+                 core.STATUS_NONFINITE: "nonfinite"}
+
+
+def _kernel_args(system: HybridSystem):
+    caps = np.zeros(core.N_CAPS, dtype=np.int64)
+    caps[core.C_JAC] = system.jac is not None
+    caps[core.C_RHS_P] = system.rhs_p is not None
+    caps[core.C_EGRAD] = system.event_grad is not None
+    caps[core.C_EGRAD_P] = system.event_grad_p is not None
+    caps[core.C_RJAC] = system.reset_jac is not None
+    caps[core.C_RJAC_P] = system.reset_jac_p is not None
+    return (system.rhs, system.jac or K.MISSING_JAC, system.rhs_p or K.MISSING_JAC,
+            system.events_kernel, system.event_grad or K.MISSING_EVENT_GRAD,
+            system.event_grad_p or K.MISSING_EVENT_GRAD, system.reset,
+            system.reset_jac or K.MISSING_RESET_JAC, system.reset_jac_p or K.MISSING_RESET_JAC,
+            caps)
+
+
+def _terminal_counts(system, terminal) -> np.ndarray:
+    counts = np.zeros(system.m, dtype=np.int64)
+    if terminal is None:
+        return counts
+    if isinstance(terminal, (str, int, np.integer)):
+        terminal = {terminal: 1}
+    elif not isinstance(terminal, Mapping):
+        terminal = {name: 1 for name in terminal}
+    for name, count in terminal.items():
+        if int(count) < 1:
+            raise ModelError(f"terminal count of event {name!r} must be >= 1, got {count}")
+        counts[system.event_index(name)] = int(count)
+    return counts
+
+
+def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str = "dp5",
+              rtol: float = 1e-10, atol: float = 1e-12, terminal=None, t_eval=None,
+              stm: bool = False, tangent=None, param_sensitivity: Iterable[str] = (),
+              max_step: float = np.inf, first_step: float | None = None,
+              event_tol: float = 1e-10, time_tol: float | None = None,
+              simultaneous_tol: float = 1e-11, samples: int = 4, detect_extrema: bool = True,
+              max_steps: int = 1_000_000, max_events: int = 1_000_000, zeno_dt: float = 1e-9,
+              zeno_count: int = 1000, save_steps: bool = True,
+              blank: Mapping[str, float] | None = None, armed=None,
+              raise_on_failure: bool = True) -> Trajectory:
+    """Integrate a hybrid system, locating and applying events.
+
+    Parameters
+    ----------
+    system : HybridSystem
+    x0 : array-like or mapping
+        Initial continuous state (a mapping of state names: the others are zero).
+    t_span : float or (float, float)
+        Final time, or (initial, final) time; the final time must be later.
+    s0 : array-like or mapping, optional
+        Initial discrete state (default: the model's defaults).
+    p : array-like or mapping, optional
+        Parameters (default: the model's defaults; a mapping overrides some of them).
+    method : {"dp5", "dop853"}
+        Dormand–Prince 5(4) or 8(5,3), the same pairs as scipy's RK45 and DOP853.
+    rtol, atol : float
+        Error tolerances on the state (not on the sensitivities).
+    terminal : str, sequence of str, or mapping of str to int, optional
+        Stop after the given number of occurrences of these events (the state returned is
+        the one just after the last reset).
+    t_eval : array-like, optional
+        Increasing times at which to return the state (from the dense output, before the
+        reset when a time coincides with an event).
+    stm : bool
+        Also integrate the state-transition matrix (identity at t0), with saltation matrices
+        at events.
+    tangent : array-like (n, k), optional
+        Integrate these tangent vectors instead of the identity (Lyapunov spectra).
+    param_sensitivity : sequence of str
+        Also integrate ∂x/∂p for these parameters (with the event corrections).
+    max_step, first_step : float
+        Step-size bound and initial step (default: Hairer's automatic choice).
+    event_tol : float
+        An event fires only after its function has been more than this far on the side it
+        crosses from; also the change that re-arms an event after a reset (units of h).
+    time_tol : float, optional
+        Accuracy of event times (default 4 ε max(1, |t|)).
+    simultaneous_tol : float
+        Events whose roots lie within this time of the earliest are applied together, in
+        ascending event index.
+    samples : int
+        Sub-intervals per step on which event functions are sampled (with their time
+        derivatives, which reveal two roots inside one sub-interval).
+    detect_extrema : bool
+        Look for interior extrema of event functions (grazing contact, double roots). Turn
+        off only for speed when no event can be touched tangentially.
+    max_steps, max_events : int
+        Limits; exceeding one raises :class:`~walkerlab.errors.MaxStepsError` or
+        :class:`~walkerlab.errors.EventError`.
+    zeno_dt, zeno_count : float, int
+        ``zeno_count`` consecutive events each closer than ``zeno_dt`` to the previous one
+        raise :class:`~walkerlab.errors.ZenoError`.
+    save_steps : bool
+        Keep every accepted step point (for plots); turn off for long runs.
+    blank : mapping of str to float, optional
+        Ignore these events during this long after t0 (a Poincaré section one starts on).
+    armed : array-like of bool, optional
+        Initial arming of each event (default: by the ``event_tol`` rule). To continue a
+        run exactly, pass the previous trajectory's ``armed`` (a state reached just before
+        an event is otherwise indistinguishable from one just after its reset).
+    raise_on_failure : bool
+        Raise a typed error on failure (default); otherwise return the partial trajectory
+        with its failure ``status``.
+
+    Returns
+    -------
+    Trajectory
+
+    Raises
+    ------
+    ModelError
+        Bad inputs (sizes, names, non-finite values, a time span that does not advance).
+    IntegrationError
+        Its subclasses StepSizeError, MaxStepsError, NonFiniteStateError, EventError,
+        ZenoError; the partial trajectory is attached as ``error.trajectory``.
+    """
+    x0v = system.state_vector(x0)
+    s0v = system.discrete_vector(s0)
+    pv = system.parameter_vector(p)
+    t0, t_end = (0.0, float(t_span)) if np.ndim(t_span) == 0 else map(float, t_span)
+    if not (np.isfinite(t0) and np.isfinite(t_end) and t_end > t0):
+        raise ModelError(f"t_span must advance: got t0={t0}, t_end={t_end}")
+    if not (rtol > 0 and atol > 0):
+        raise ModelError(f"rtol and atol must be positive, got {rtol}, {atol}")
+    if samples < 1:
+        raise ModelError(f"samples must be >= 1, got {samples}")
+    tab = tableau(method)
+    n = system.n
+    sens_names = tuple(param_sensitivity)
+    sp_idx = np.array([system.parameter_index(q) for q in sens_names], dtype=np.int64)
+    if tangent is not None:
+        T0 = np.array(tangent, dtype=np.float64)
+        if T0.ndim != 2 or T0.shape[0] != n:
+            raise ModelError(f"tangent must have shape ({n}, k), got {T0.shape}")
+    elif stm:
+        T0 = np.eye(n)
+    else:
+        T0 = np.zeros((n, 0))
+    k_state = T0.shape[1]
+    S0 = np.ascontiguousarray(np.hstack([T0, np.zeros((n, sp_idx.size))]))
+    if t_eval is None:
+        te = np.zeros(0)
+    else:
+        te = np.ascontiguousarray(np.atleast_1d(np.asarray(t_eval, dtype=np.float64)))
+        if np.any(np.diff(te) < 0) or (te.size and (te[0] < t0 or te[-1] > t_end)):
+            raise ModelError("t_eval must be increasing and inside t_span")
+    if time_tol is None:
+        time_tol = 4.0 * np.finfo(float).eps * max(1.0, abs(t0), abs(t_end))
+    fopts = np.zeros(core.N_FOPTS)
+    fopts[core.F_RTOL] = rtol
+    fopts[core.F_ATOL] = atol
+    fopts[core.F_H0] = first_step if first_step else 0.0
+    fopts[core.F_HMAX] = max_step
+    fopts[core.F_EVENT_TOL] = event_tol
+    fopts[core.F_TIME_TOL] = time_tol
+    fopts[core.F_SIMUL_TOL] = simultaneous_tol
+    fopts[core.F_ZENO_DT] = zeno_dt
+    fopts[core.F_T0] = t0
+    fopts[core.F_TEND] = t_end
+    iopts = np.zeros(core.N_IOPTS, dtype=np.int64)
+    iopts[core.I_MAX_STEPS] = max_steps
+    iopts[core.I_MAX_EVENTS] = max_events
+    iopts[core.I_ZENO_COUNT] = zeno_count
+    iopts[core.I_SAMPLES] = samples
+    iopts[core.I_KSTATE] = k_state
+    iopts[core.I_SAVE_STEPS] = bool(save_steps)
+    iopts[core.I_EXTREMA] = bool(detect_extrema)
+
+    blank_until = np.full(system.m, -np.inf)
+    for name, duration in (blank or {}).items():
+        blank_until[system.event_index(name)] = t0 + float(duration)
+    if armed is None:
+        armed0 = np.full(system.m, -1, dtype=np.int64)
+    else:
+        armed0 = np.asarray(armed, dtype=bool).astype(np.int64).ravel()
+        if armed0.size != system.m:
+            raise ModelError(f"armed must have one entry per event ({system.m}), got {armed0.size}")
+    out = core.integrate_core(*_kernel_args(system), tab.A, tab.B, tab.C, tab.E, tab.E3,
+                              tab.dense, tab.int_params(), x0v, s0v, pv, S0, fopts, iopts,
+                              system.directions, _terminal_counts(system, terminal), sp_idx, te,
+                              blank_until, armed0)
+    (status, info, t, x, s, S, S_pre, occ, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr,
+     st_t, st_x, st_s, out_x, out_s, clear_v, clear_t, clear_x, armed_end) = out
+    names = system.event_names
+    have_sens = S.shape[1] > 0
+    closest = {}
+    for i, name in enumerate(names):
+        closest[name] = ((float(clear_v[i]), float(clear_t[i]), clear_x[i].copy())
+                         if np.isfinite(clear_v[i]) else (np.inf, np.nan, None))
+    traj = Trajectory(
+        system=system, status=_STATUS_NAMES[int(status)], t0=t0, t=float(t), x0=x0v, x=x,
+        s0=s0v, s=s, p=pv,
+        events=EventLog(names, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr),
+        steps_t=st_t, steps_x=st_x, steps_s=st_s,
+        t_eval=te[: out_x.shape[0]], x_eval=out_x, s_eval=out_s,
+        stm=S[:, :k_state] if have_sens and k_state else None,
+        param_sensitivity=S[:, k_state:] if have_sens and sp_idx.size else None,
+        stm_before_last_event=S_pre[:, :k_state] if have_sens and k_state and ev_t.size else None,
+        param_sensitivity_before_last_event=(S_pre[:, k_state:] if have_sens and sp_idx.size
+                                             and ev_t.size else None),
+        sensitivity_params=sens_names,
+        occurrences={name: int(occ[i]) for i, name in enumerate(names)},
+        closest_approach=closest, armed=armed_end.astype(bool),
+        stats=dict(steps=int(info[core.N_STEPS]), accepted=int(info[core.N_ACCEPTED]),
+                   rejected=int(info[core.N_REJECTED]), rhs_evaluations=int(info[core.N_RHS]),
+                   events=int(info[core.N_EVENTS])))
+    if status >= 0 or not raise_on_failure:
+        return traj
+    where = f"model {system.name!r} at t = {t:.17g}"
+    if status == core.STATUS_ZENO:
+        ev = names[int(info[core.N_ERR_EVENT])]
+        raise ZenoError(f"{where}: event {ev!r} chatters (a Zeno sequence): its bounces fell "
+                        f"below event_tol={event_tol:g} or {zeno_count} consecutive events came "
+                        f"less than {zeno_dt:g} apart. Add a rule that ends the sequence (e.g. "
+                        "a resting contact below an impact speed), or lower event_tol.", traj)
+    if status == core.STATUS_STEP_TOO_SMALL:
+        raise StepSizeError(f"{where}: the step size fell below the time resolution; the "
+                            "vector field is singular or extremely stiff there, or rtol/atol "
+                            "are unattainable.", traj)
+    if status == core.STATUS_MAX_STEPS:
+        raise MaxStepsError(f"{where}: more than max_steps={max_steps} steps; raise max_steps "
+                            "or shorten t_span.", traj)
+    if status == core.STATUS_MAX_EVENTS:
+        raise EventError(f"{where}: more than max_events={max_events} events; raise "
+                         "max_events or shorten t_span.", traj)
+    if status == core.STATUS_NONFINITE:
+        raise NonFiniteStateError(f"{where}: the state became NaN or infinite; check the "
+                                  "vector field near this state (traj.x).", traj)
+    raise IntegrationError(f"{where}: integration failed with status {status}", traj)

@@ -1,0 +1,44 @@
+"""Small numerical helpers shared by the library (finite differences)."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["FD_REL", "central_difference"]
+
+#: Relative step of central differences: the cube root of machine epsilon, which balances
+#: truncation (O(h²)) against rounding (O(ε/h)) errors; about 1e-10 relative accuracy.
+FD_REL = float(np.finfo(float).eps ** (1.0 / 3.0))
+
+
+def central_difference(fun: Callable[[np.ndarray], np.ndarray], v) -> np.ndarray:
+    """Jacobian of ``fun`` at ``v`` by central differences.
+
+    Parameters
+    ----------
+    fun : callable
+        Maps an array of shape (k,) to an array of shape (m,) (a scalar counts as (1,)).
+    v : array-like, shape (k,)
+
+    Returns
+    -------
+    ndarray, shape (m, k)
+        Step ``FD_REL · max(|v_j|, 1)`` per column, rounded to a representable difference.
+    """
+    v = np.asarray(v, dtype=np.float64)
+    w = v.copy()
+    cols = []
+    for j in range(v.size):
+        step = FD_REL * max(abs(v[j]), 1.0)
+        step = (v[j] + step) - v[j]
+        w[j] = v[j] + step
+        fp = np.atleast_1d(np.asarray(fun(w), dtype=np.float64)).copy()
+        w[j] = v[j] - step
+        fm = np.atleast_1d(np.asarray(fun(w), dtype=np.float64))
+        w[j] = v[j]
+        cols.append((fp - fm) / (2.0 * step))
+    if not cols:
+        return np.zeros((np.atleast_1d(fun(v)).size, 0))
+    return np.stack(cols, axis=1)

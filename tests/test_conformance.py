@@ -1,0 +1,74 @@
+"""Conformance of every model factory: derivative kernels and saltation-based monodromy
+against finite differences, and the trivial multiplier 1 of the full monodromy."""
+
+import numpy as np
+import pytest
+
+import walkerlab as wl
+from walkerlab.conformance import ConformanceError, check_kernels, check_monodromy
+from walkerlab.models import bouncing_ball, period_one_orbits, simplest_walker
+
+TIGHT = {"rtol": 1e-12, "atol": 1e-14}
+
+
+def garcia_case():
+    system = simplest_walker()
+    th, dth = wl.models.GARCIA_FIXED_POINT_0009
+    z = np.array([th, dth, 2 * th, (1 - np.cos(2 * th)) * dth])
+    pmap = wl.PoincareMap(system, "heelstrike", integrator=TIGHT)
+    x_mid = wl.integrate(system, z, 1.0).x
+    return system, pmap, wl.find_periodic_orbit(pmap, z).z, x_mid, ["gamma"]
+
+
+def ball_case():
+    system = bouncing_ball()
+    x = period_one_orbits(0.12, 3 * np.pi, 0.5)[0]
+    pmap = wl.PoincareMap(system, "impact", shift={"theta": 2 * np.pi}, t_max=10,
+                          min_return_time=1e-2, integrator=TIGHT)
+    x_mid = wl.integrate(system, x, 0.2).x
+    return system, pmap, wl.find_periodic_orbit(pmap, x).z, x_mid, ["a", "omega", "r"]
+
+
+FACTORIES = {"simplest_walker": garcia_case, "bouncing_ball": ball_case}
+
+
+@pytest.fixture(scope="module", params=sorted(FACTORIES))
+def case(request):
+    return FACTORIES[request.param]()
+
+
+def test_derivative_kernels_match_finite_differences(case):
+    system, _, _, x_mid, _ = case
+    report = check_kernels(system, x_mid)
+    assert report.errors, "the model provides no derivative kernels to check"
+    report.assert_ok()
+
+
+def test_saltation_monodromy_matches_finite_differences_of_the_return_map(case):
+    _, pmap, z, _, params = case
+    report = check_monodromy(pmap, z, params=params)
+    assert {"monodromy", "param_jacobian", "trivial_multiplier"} <= set(report.errors)
+    report.assert_ok()
+
+
+def test_full_monodromy_has_the_trivial_multiplier(case):
+    _, pmap, z, _, _ = case
+    orbit = wl.find_periodic_orbit(pmap, z)
+    assert abs(orbit.trivial_multiplier - 1.0) < 1e-8
+    # and the projected Jacobian has the matching zero multiplier
+    assert np.min(np.abs(orbit.multipliers)) < 1e-8
+
+
+def test_a_wrong_kernel_fails_the_check():
+    system = simplest_walker()
+
+    @wl.kernels.reset_jac_kernel
+    def wrong(i, x, s, p, G):
+        G[:, :] = 0.0
+        G[0, 0] = -1.0                        # the other rows are missing
+
+    broken = wl.HybridSystem("broken", system.states, system.parameters, system.events,
+                             system.rhs, system.events_kernel, system.reset, reset_jac=wrong)
+    x = wl.integrate(system, [0.2, -0.2, 0.4, -0.016], 1.0).x
+    with pytest.raises(ConformanceError, match="reset_jac"):
+        check_kernels(broken, x).assert_ok()

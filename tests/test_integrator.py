@@ -1,0 +1,239 @@
+"""The hybrid integrator: accuracy, sensitivities, event location (the torture tests),
+typed failures, determinism."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+import walkerlab as wl
+from walkerlab import kernels as K
+
+# ---- small models for the event tests ---------------------------------------------------
+
+
+@K.rhs_kernel
+def _osc_rhs(x, s, p, out):             # harmonic oscillator x'' = -x
+    out[0] = x[1]
+    out[1] = -x[0]
+
+
+@K.events_kernel
+def _no_events(x, s, p, out):
+    out[:] = 0.0
+
+
+@K.reset_kernel
+def _identity_reset(i, x, s, p, xo, so):
+    xo[:] = x
+    so[:] = s
+
+
+OSC = wl.HybridSystem("oscillator", ("x", "v"), {}, [], _osc_rhs, _no_events, _identity_reset)
+
+
+@K.rhs_kernel
+def _drift_rhs(x, s, p, out):           # x' = 1: the integrator takes enormous steps
+    out[0] = 1.0
+
+
+@K.events_kernel
+def _narrow_dip(x, s, p, out):          # negative only on (1 - 1e-3, 1 + 1e-3)
+    out[0] = (x[0] - 1.0) ** 2 - 1e-6
+
+
+@K.reset_kernel
+def _count_reset(i, x, s, p, xo, so):
+    xo[:] = x
+    so[0] = s[0] + 1
+
+
+DIP = wl.HybridSystem("narrow_dip", ("x",), {}, [wl.Event("dip", -1)], _drift_rhs, _narrow_dip,
+                      _count_reset, discrete={"count": 0})
+
+
+@K.rhs_kernel
+def _ballistic_rhs(x, s, p, out):       # x'' = -1
+    out[0] = x[1]
+    out[1] = -1.0
+
+
+@K.events_kernel
+def _height(x, s, p, out):              # event 0 and 1: the same guard x = p0
+    out[0] = x[0] - p[0]
+    out[1] = x[0] - p[0]
+
+
+@K.reset_kernel
+def _stop_or_count(i, x, s, p, xo, so):
+    xo[:] = x
+    so[:] = s
+    so[i] += 1
+    if i == 0 and p[1] > 0.0:           # optionally, event 0 pushes x back below the guard
+        xo[0] = p[0] - 1e-3
+
+
+TWIN = wl.HybridSystem("twin_guards", ("x", "v"), {"level": 0.0, "push": 0.0},
+                       [wl.Event("first", +1), wl.Event("second", +1)], _ballistic_rhs,
+                       _height, _stop_or_count, discrete={"n0": 0, "n1": 0})
+
+
+@K.rhs_kernel
+def _blowup_rhs(x, s, p, out):          # x' = x^2: x(t) = 1/(1 - t) from x(0) = 1
+    out[0] = x[0] * x[0]
+
+
+BLOWUP = wl.HybridSystem("blowup", ("x",), {}, [], _blowup_rhs, _no_events, _identity_reset)
+
+
+# ---- smooth accuracy --------------------------------------------------------------------
+
+@pytest.mark.parametrize("method, rtol, err", [("dp5", 1e-10, 1e-8), ("dop853", 1e-12, 1e-10)])
+def test_smooth_accuracy_and_dense_output(method, rtol, err):
+    te = np.linspace(0, 20, 57)
+    tr = wl.integrate(OSC, [1.0, 0.0], 20.0, method=method, rtol=rtol, atol=rtol * 1e-2,
+                      t_eval=te)
+    assert abs(tr.x[0] - math.cos(20.0)) < err
+    assert np.max(np.abs(tr.x_eval[:, 0] - np.cos(te))) < 10 * err
+    assert tr.status == "end" and tr.t == 20.0
+
+
+def test_results_are_bit_identical_across_runs(garcia, garcia_orbit):
+    a = wl.integrate(garcia, garcia_orbit.z, 40.0, stm=True, param_sensitivity=["gamma"])
+    b = wl.integrate(garcia, garcia_orbit.z, 40.0, stm=True, param_sensitivity=["gamma"])
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.stm, b.stm)
+    assert np.array_equal(a.events.t, b.events.t)
+    assert np.array_equal(a.param_sensitivity, b.param_sensitivity)
+
+
+# ---- sensitivities ---------------------------------------------------------------------
+
+def _fd_flow(system, x0, T, p=None, d=1e-7):
+    cols = []
+    for j in range(len(x0)):
+        e = np.zeros(len(x0))
+        e[j] = d
+        cols.append((wl.integrate(system, x0 + e, T, p=p).x
+                     - wl.integrate(system, x0 - e, T, p=p).x) / (2 * d))
+    return np.array(cols).T
+
+
+@pytest.mark.parametrize("fixture", ["garcia", "garcia_fd"])
+def test_stm_and_parameter_sensitivity_through_events_match_finite_differences(request, fixture,
+                                                                              garcia):
+    system = request.getfixturevalue(fixture)
+    x0 = wl.integrate(garcia, [0.2, -0.2, 0.4, (1 - math.cos(0.4)) * -0.2], 0.5).x
+    T = 8.0
+    tr = wl.integrate(system, x0, T, stm=True, param_sensitivity=["gamma"])
+    assert tr.events.sequence() == ["heelstrike", "heelstrike"]
+    fd = _fd_flow(garcia, x0, T)
+    assert np.max(np.abs(tr.stm - fd)) / np.max(np.abs(fd)) < 1e-7
+    g, d = 0.009, 1e-7
+    fdp = (wl.integrate(garcia, x0, T, p={"gamma": g + d}).x
+           - wl.integrate(garcia, x0, T, p={"gamma": g - d}).x) / (2 * d)
+    assert np.max(np.abs(tr.param_sensitivity[:, 0] - fdp)) / np.max(np.abs(fdp)) < 1e-7
+
+
+def test_analytic_and_finite_difference_kernel_paths_agree(garcia, garcia_fd, garcia_orbit):
+    a = wl.integrate(garcia, garcia_orbit.z, 12.0, stm=True, param_sensitivity=["gamma"])
+    b = wl.integrate(garcia_fd, garcia_orbit.z, 12.0, stm=True, param_sensitivity=["gamma"])
+    assert np.array_equal(a.x, b.x)                   # the state does not depend on the path
+    assert np.max(np.abs(a.stm - b.stm)) / np.max(np.abs(a.stm)) < 1e-8
+    assert np.max(np.abs(a.param_sensitivity - b.param_sensitivity)) < 1e-7 * np.max(
+        np.abs(a.param_sensitivity))
+
+
+# ---- event torture tests ---------------------------------------------------------------
+
+def test_two_roots_inside_one_step_are_found():
+    tr = wl.integrate(DIP, [0.0], 50.0, terminal="dip")
+    assert tr.status == "terminal"
+    assert abs(tr.t - (1.0 - 1e-3)) < 1e-12
+    assert tr.stats["accepted"] < 15               # the roots lie inside one long step
+    # the mechanism: with extremum detection off, plain sign checks miss the pair
+    missed = wl.integrate(DIP, [0.0], 50.0, terminal="dip", detect_extrema=False)
+    assert missed.status == "end" and len(missed.events) == 0
+
+
+def test_guard_at_zero_after_reset_does_not_retrigger(ball, ball_orbits):
+    x = ball_orbits[0]                              # starts exactly on the table (h = 0)
+    tr = wl.integrate(ball, x, (0.0, 30 * 2 / 3 + 0.1))
+    assert len(tr.events) == 30                     # one impact per forcing period
+    assert np.all(np.diff(tr.events.t) > 0.6)       # no duplicate or spurious events
+    assert np.allclose(np.diff(tr.events.t), 2 / 3, atol=1e-9)
+
+
+def test_split_runs_see_the_events_of_the_unsplit_run(ball, ball_orbits):
+    whole = wl.integrate(ball, ball_orbits[0], (0.0, 4.1))
+    a = wl.integrate(ball, ball_orbits[0], (0.0, 2.0))   # ends exactly on an impact
+    b = wl.integrate(ball, a.x, (2.0, 4.1), s0=a.s, armed=a.armed)
+    assert len(a.events) + len(b.events) == len(whole.events)
+    assert np.allclose(np.concatenate([a.events.t, b.events.t]), whole.events.t, atol=1e-12)
+
+
+def test_simultaneous_events_apply_in_index_order():
+    x0 = [-0.5, 1.5]                                # rises through x = 0 once before apex
+    tr = wl.integrate(TWIN, x0, 1.0)
+    assert tr.events.sequence() == ["first", "second"]
+    assert tr.events.t[0] == tr.events.t[1]
+    assert list(tr.s) == [1, 1]
+    # when the first reset undoes the crossing, the second event does not happen
+    tr2 = wl.integrate(TWIN, x0, 1.0, p={"push": 1.0})
+    assert tr2.events.sequence()[:1] == ["first"]
+    assert tr2.s[1] == 0 or tr2.events.t[1] > tr2.events.t[0]
+
+
+@pytest.mark.parametrize("apex, fires", [(1e-7, True), (0.0, True), (-1e-7, False)])
+def test_grazing_contact_is_detected_on_the_right_side(apex, fires):
+    # x = apex - (t - 1)^2 / 2: the apex touches (or nearly touches) the guard x = 0
+    x0 = [apex - 0.5, 1.0]
+    tr = wl.integrate(TWIN, x0, 2.0, terminal="first")
+    assert (tr.status == "terminal") == fires
+    if fires:
+        assert abs(tr.events.t[0] - (1.0 - math.sqrt(2 * apex))) < 1e-6
+        assert abs(tr.events.transversality[0]) < 1e-2        # nearly tangential
+    else:
+        clearance, t_c, _ = tr.closest_approach["first"]
+        assert abs(clearance - 1e-7) < 1e-12 and abs(t_c - 1.0) < 1e-6
+
+
+def test_zeno_raises_a_typed_error_in_bounded_time(ball):
+    start = time.perf_counter()
+    with pytest.raises(wl.ZenoError) as info:
+        wl.integrate(ball, [0.5, 0.0, 0.0], 100.0, p={"a": 0.0}, zeno_count=50)
+    assert time.perf_counter() - start < 10.0
+    traj = info.value.trajectory                     # nothing computed is lost
+    assert traj.status == "zeno" and len(traj.events) >= 10
+    t_inf = math.sqrt(2 * 0.5 / 9.81) * (1 + 2 * 0.5 / (1 - 0.5))   # accumulation time
+    assert abs(traj.t - t_inf) < 1e-3
+
+
+def test_failures_raise_typed_errors_with_the_partial_trajectory():
+    with pytest.raises((wl.NonFiniteStateError, wl.StepSizeError)) as info:
+        wl.integrate(BLOWUP, [1.0], 2.0)
+    assert info.value.trajectory.t < 1.0 + 1e-6
+    with pytest.raises(wl.MaxStepsError):
+        wl.integrate(OSC, [1.0, 0.0], 100.0, max_steps=5)
+    partial = wl.integrate(OSC, [1.0, 0.0], 100.0, max_steps=5, raise_on_failure=False)
+    assert partial.status == "max_steps" and partial.t < 100.0
+
+
+def test_bad_inputs_raise_model_errors(garcia):
+    with pytest.raises(wl.ModelError, match="has 4 states"):
+        wl.integrate(garcia, [0.1, 0.2], 1.0)
+    with pytest.raises(wl.ModelError, match="no parameter 'slope'"):
+        wl.integrate(garcia, [0.2, -0.2, 0.4, 0.0], 1.0, p={"slope": 0.01})
+    with pytest.raises(wl.ModelError, match="t_span must advance"):
+        wl.integrate(garcia, [0.2, -0.2, 0.4, 0.0], (1.0, 0.5))
+    with pytest.raises(wl.ModelError, match="no event 'touchdown'"):
+        wl.integrate(garcia, [0.2, -0.2, 0.4, 0.0], 1.0, terminal="touchdown")
+    with pytest.raises(ValueError, match="unknown method"):
+        wl.integrate(garcia, [0.2, -0.2, 0.4, 0.0], 1.0, method="rk4")
+
+
+def test_kernels_must_have_their_signature():
+    def plain(x, s, p, out):
+        out[0] = 0.0
+    with pytest.raises(wl.ModelError, match="rhs_kernel"):
+        wl.HybridSystem("bad", ("x",), {}, [], plain, _no_events, _identity_reset)

@@ -1,0 +1,129 @@
+"""Periodic orbits, continuation and bifurcations: the simplest walker (Garcia et al. 1998),
+the bouncing ball (analytic orbits), and maps with known bifurcations."""
+
+import numpy as np
+import pytest
+
+import walkerlab as wl
+from walkerlab.models import impact_map_jacobian, period_one_orbits
+
+
+def garcia_guess(th, dth):
+    return [th, dth, 2 * th, (1 - np.cos(2 * th)) * dth]
+
+
+def test_garcia_stable_fixed_point_to_1e8(garcia_orbit):
+    th, dth = wl.models.GARCIA_FIXED_POINT_0009
+    assert abs(garcia_orbit.z[0] - th) < 1e-8 and abs(garcia_orbit.z[1] - dth) < 1e-8
+    assert garcia_orbit.stable
+    assert abs(garcia_orbit.time - 3.88246) < 1e-5          # stride time (toolchain probe)
+
+
+def test_garcia_unstable_short_step_gait(garcia):
+    orbit = wl.find_periodic_orbit(wl.PoincareMap(garcia, "heelstrike"),
+                                   garcia_guess(0.1939, -0.2039))
+    assert orbit.z[0] < 0.1945
+    assert orbit.n_unstable == 1
+    assert abs(orbit.multipliers[0] - 4.0) < 0.05
+    assert abs(orbit.multipliers[0].imag) < 1e-12
+
+
+def test_newton_failure_is_a_typed_error_with_history(garcia):
+    with pytest.raises(wl.ConvergenceError) as info:
+        wl.find_periodic_orbit(wl.PoincareMap(garcia, "heelstrike", t_max=20),
+                               garcia_guess(0.6, -0.1), max_iter=5)
+    assert info.value.history is not None
+
+
+@pytest.fixture(scope="module")
+def garcia_branch(garcia, garcia_orbit):
+    pmap = wl.PoincareMap(garcia, "heelstrike")
+    return wl.continuation(pmap, garcia_orbit, "gamma", ds=2e-3, ds_max=5e-3,
+                           bounds=(0.0, 0.0175), progress=False)
+
+
+def test_garcia_continuation_locates_the_first_period_doubling(garcia_branch):
+    flips = garcia_branch.of_kind("flip")
+    assert len(flips) == 1
+    assert abs(flips[0].parameter - 0.0151) < 2e-4
+    mu = flips[0].multipliers
+    assert np.min(np.abs(mu + 1.0)) < 1e-6                   # a multiplier at -1, located
+    lam = garcia_branch.parameter_values
+    stable = garcia_branch.stable
+    assert np.all(stable[lam < flips[0].parameter - 1e-4])
+    assert not np.any(stable[lam > flips[0].parameter + 1e-4])
+
+
+def test_garcia_switches_to_and_follows_the_period_two_branch(garcia_branch):
+    flip = garcia_branch.of_kind("flip")[0]
+    br2 = wl.switch_branch(garcia_branch, flip, ds=1e-3, bounds=(0.0, 0.0185), progress=False,
+                           max_points=60)
+    assert br2.map.period == 2
+    lam = br2.parameter_values
+    assert lam.max() > 0.017 and np.all(lam > flip.parameter - 1e-5)
+    # a genuine period-2 orbit: the one-stride map does not fix it
+    pt = br2.points[len(br2) // 2]
+    one = garcia_branch.map.evaluate(pt.z, pt.orbit.p).image
+    assert np.max(np.abs(one - pt.z)) > 1e-3
+    # stable just past the flip (supercritical), then its own flip (period 4)
+    assert br2.points[2].orbit.stable
+    assert len(br2.of_kind("flip")) == 1 and 0.0172 < br2.of_kind("flip")[0].parameter < 0.0182
+
+
+def test_bouncing_ball_orbits_and_multipliers_equal_the_analytic_ones(ball, ball_orbits):
+    pmap = wl.PoincareMap(ball, "impact", shift={"theta": 2 * np.pi}, t_max=10,
+                          min_return_time=1e-2)
+    for x in ball_orbits:
+        orbit = wl.find_periodic_orbit(pmap, x + np.array([0.0, 0.02, 0.02]))
+        assert np.max(np.abs(orbit.z - x)) < 1e-8
+        exact = np.linalg.eigvals(impact_map_jacobian(x[2], 0.12, 3 * np.pi, 0.5))
+        ours = orbit.multipliers[np.abs(orbit.multipliers) > 1e-6]
+        assert np.max(np.abs(np.sort_complex(ours) - np.sort_complex(exact))) < 1e-8
+        assert abs(orbit.time - 2 / 3) < 1e-12
+
+
+# ---- maps with known bifurcations ------------------------------------------------------
+
+def _map(step, dim, params):
+    return wl.DiscreteMap(step, dim, params)
+
+
+@pytest.mark.parametrize("kind, step, start, p0, where", [
+    ("fold", lambda z, p: z + p[0] - z ** 2, [-0.5], 0.25, 0.0),              # mu = z^2
+    ("flip", lambda z, p: p[0] * z * (1 - z), [0.6], 2.8, 3.0),              # logistic
+    ("branch_point", lambda z, p: (1 + p[0]) * z - z ** 3, [0.0], -0.2, 0.0),  # pitchfork
+])
+def test_map_bifurcations_are_detected_and_located(kind, step, start, p0, where):
+    fmap = _map(step, 1, {"mu": p0})
+    direction = -1 if kind == "fold" else 1
+    br = wl.continuation(fmap, start, "mu", ds=0.02, ds_max=0.05, max_points=40,
+                         bounds=(-1.0, 3.3), direction=direction, progress=False)
+    found = br.of_kind(kind)
+    assert found, br.summary()
+    assert abs(found[0].parameter - where) < 1e-7
+
+
+def test_pitchfork_branch_switching_finds_the_two_new_branches():
+    fmap = _map(lambda z, p: (1 + p[0]) * z - z ** 3, 1, {"mu": -0.2})
+    br = wl.continuation(fmap, [0.0], "mu", ds=0.02, ds_max=0.05, bounds=(-1, 0.5),
+                         progress=False)
+    bp = br.of_kind("branch_point")[0]
+    up = wl.switch_branch(br, bp, ds=0.05, direction=1, bounds=(-1, 0.5), progress=False)
+    z, mu = up.z[:, 0], up.parameter_values
+    assert np.max(np.abs(z ** 2 - mu)) < 1e-8                     # z = ±sqrt(mu)
+    assert np.all(up.stable[1:])                                  # supercritical: stable
+
+
+def test_neimark_sacker_of_a_planar_map():
+    # z' = (1 + mu) R(w) z - |z|^2 z: a Neimark-Sacker bifurcation at mu = 0
+    w = 0.7
+
+    def step(z, p):
+        c, s = np.cos(w), np.sin(w)
+        r2 = z @ z
+        return (1 + p[0]) * np.array([c * z[0] - s * z[1], s * z[0] + c * z[1]]) - r2 * z
+    br = wl.continuation(_map(step, 2, {"mu": -0.3}), [0.0, 0.0], "mu", ds=0.05,
+                         ds_max=0.05, bounds=(-1, 0.2), progress=False)
+    ns = br.of_kind("neimark_sacker")
+    assert len(ns) == 1 and abs(ns[0].parameter) < 1e-7
+    assert f"{w:.6f}" in ns[0].detail
