@@ -42,6 +42,7 @@ import numpy as np
 import numba as nb
 from numba import types as T
 
+from ._nrt import borrowed, keep_alive
 from .kernels import EVENT_GRAD_TYPE, JAC_TYPE, RESET_JAC_TYPE, RESET_TYPE, RHS_TYPE
 
 # status codes returned by the integrator
@@ -184,7 +185,7 @@ def _sens_rhs(rhs, jac, rhs_p, caps, Y, s, p, n, kt, nsp, sp_idx, K, row, xb, J,
                     K[row, n + i * kt + (kt - nsp) + c] += Jp_fd[i, c]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline='always')
 def _dense_coefficients(kind, tab_dense, K, n_stages, Y0, Y1, h, N, Dc):
     """Dense-output coefficients of the step from Y0 to Y1 into Dc."""
     if kind == 0:
@@ -209,7 +210,7 @@ def _dense_coefficients(kind, tab_dense, K, n_stages, Y0, Y1, h, N, Dc):
                 Dc[3 + j, c] = h * acc
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline='always')
 def _dense_eval(kind, Dc, Y0, theta, ncomp, out):
     """State at fraction ``theta`` of the step, first ``ncomp`` components, into out."""
     if kind == 0:
@@ -233,7 +234,7 @@ def _dense_eval(kind, Dc, Y0, theta, ncomp, out):
             out[c] = Y0[c] + y
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline='always')
 def _err_norm(kind, E, E3, K, n_stages, h, Y0, Y1, n, rtol, atol):
     if kind == 0:
         acc = 0.0
@@ -494,16 +495,29 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
     extrema = iopts[I_EXTREMA] != 0
 
     # state and work arrays
-    Y = np.empty(N)
+    Y_mem = np.empty(N)
+    Y = borrowed(Y_mem)
     Y[:n] = x0
     if sens:
         Y[n:] = S0.ravel()
-    s = s0.copy()
-    K = np.zeros((ntot, N))
-    Ynew = np.empty(N)
-    Ytmp = np.empty(N)
+    s_mem = s0.copy()
+    s = borrowed(s_mem)
+    p = borrowed(p)
+    tabA = borrowed(tabA)
+    tabB = borrowed(tabB)
+    tabE = borrowed(tabE)
+    tabE3 = borrowed(tabE3)
+    tabD = borrowed(tabD)
+    directions = borrowed(directions)
+    K_mem = np.zeros((ntot, N))
+    K = borrowed(K_mem)
+    Ynew_mem = np.empty(N)
+    Ynew = borrowed(Ynew_mem)
+    Ytmp_mem = np.empty(N)
+    Ytmp = borrowed(Ytmp_mem)
     ncoef = 4 if kind == 0 else 3 + tabD.shape[0]
-    Dc = np.zeros((ncoef, N))
+    Dc_mem = np.zeros((ncoef, N))
+    Dc = borrowed(Dc_mem)
     J = np.empty((n, n))
     Jp_full = np.empty((n, p.size))
     Jp_fd = np.empty((n, nsp))
@@ -511,18 +525,29 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
     w2 = np.empty(n)
     wx = np.empty(n)
     wp = np.empty(p.size)
-    xs = np.empty(n)
-    xb = np.empty(n)
-    fb = np.empty(n)
-    hw = np.empty(m)
-    hs = np.empty((ns + 1, m))
-    hd = np.zeros((ns + 1, m))
-    hcur = np.empty(m)
+    xs_mem = np.empty(n)
+    xs = borrowed(xs_mem)
+    xb_mem = np.empty(n)
+    xb = borrowed(xb_mem)
+    fb_mem = np.empty(n)
+    fb = borrowed(fb_mem)
+    hw_mem = np.empty(m)
+    hw = borrowed(hw_mem)
+    hs_mem = np.empty((ns + 1, m))
+    hs = borrowed(hs_mem)
+    hd_mem = np.zeros((ns + 1, m))
+    hd = borrowed(hd_mem)
+    hcur_mem = np.empty(m)
+    hcur = borrowed(hcur_mem)
     hbefore = np.empty(m)
-    armed = np.zeros(m, dtype=np.bool_)
-    armed_scan = np.zeros(m, dtype=np.bool_)
-    cand_theta = np.empty(m)
-    cand_flag = np.zeros(m, dtype=np.bool_)
+    armed_mem = np.zeros(m, dtype=np.bool_)
+    armed = borrowed(armed_mem)
+    armed_scan_mem = np.zeros(m, dtype=np.bool_)
+    armed_scan = borrowed(armed_scan_mem)
+    cand_theta_mem = np.empty(m)
+    cand_theta = borrowed(cand_theta_mem)
+    cand_flag_mem = np.zeros(m, dtype=np.bool_)
+    cand_flag = borrowed(cand_flag_mem)
     applied = np.zeros(m, dtype=np.bool_)
     leaving = np.zeros(m, dtype=np.bool_)
     zeno_event = -1
@@ -649,14 +674,10 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                     for r in range(j):
                         acc += tabA[j, r] * K[r, c]
                     Ytmp[c] = Y[c] + h * acc
-                for c in range(n):
-                    xb[c] = Ytmp[c]
-                rhs(xb, s, p, fb)
-                for c in range(n):
-                    K[j, c] = fb[c]
+                rhs(Ytmp[:n], s, p, K[j][:n])        # views of borrowed arrays: no refcounts
                 if kt > 0:
-                    _sens_rhs(rhs, jac, rhs_p, caps, Ytmp, s, p, n, kt, nsp, sp_idx, K, j, xb, J,
-                              Jp_full, Jp_fd, w1, w2, wx, wp)
+                    _sens_rhs(rhs, jac, rhs_p, caps, Ytmp, s, p, n, kt, nsp, sp_idx, K, j,
+                              Ytmp[:n], J, Jp_full, Jp_fd, w1, w2, wx, wp)
                 if j == n_stages:
                     for c in range(N):
                         Ynew[c] = Ytmp[c]
@@ -701,9 +722,33 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                 cand_flag[i] = False
             for j in range(1, ns + 1):
                 _dense_eval(kind, Dc, Y, j / ns, n, xs)
-                events(xs, s, p, hw)
-                hs[j] = hw
+                events(xs, s, p, hs[j])
+            # time derivatives of the event functions at the samples reveal interior extrema
+            # (two roots inside a sub-interval, grazing); they are needed only for an event
+            # that comes near zero compared with how much it varies over the step
+            need_hd = False
             if extrema:
+                for i in range(m):
+                    lo = np.inf
+                    var = 0.0
+                    for j in range(ns + 1):
+                        v = hs[j, i]
+                        if np.isnan(v):
+                            lo = 0.0
+                            break
+                        lo = min(lo, abs(v))
+                        if j > 0:
+                            var = max(var, abs(v - hs[j - 1, i]))
+                        if j > 1:
+                            var = max(var, abs(v - 2.0 * hs[j - 1, i] + hs[j - 2, i]))
+                    if lo <= 4.0 * var + etol or not armed[i]:
+                        need_hd = True
+                        break
+            if not need_hd:
+                for j in range(ns + 1):
+                    for i in range(m):
+                        hd[j, i] = 0.0
+            else:
                 dth = 1e-5
                 for j in range(ns + 1):
                     th = j / ns
@@ -940,9 +985,12 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         h = h_next
 
     S = Y[n:].reshape((n, kt)).copy() if sens else np.zeros((n, 0))
-    return (status, info, t, Y[:n].copy(), s, S, S_pre, occ,
+    keep_alive(Y_mem, s_mem, K_mem, Ynew_mem, Ytmp_mem, Dc_mem, xs_mem, xb_mem, fb_mem, hw_mem,
+               hs_mem, hd_mem, hcur_mem, armed_mem, armed_scan_mem, cand_theta_mem,
+               cand_flag_mem)
+    return (status, info, t, Y[:n].copy(), s.copy(), S, S_pre, occ,
             ev_t[:ne].copy(), ev_i[:ne].copy(), ev_xb[:ne].copy(), ev_xa[:ne].copy(),
             ev_sb[:ne].copy(), ev_sa[:ne].copy(), ev_tr[:ne].copy(),
             st_t[:nst].copy(), st_x[:nst].copy(), st_s[:nst].copy(),
             out_x[:k_eval].copy(), out_s[:k_eval].copy(), clear_v, clear_t, clear_x,
-            armed.astype(np.int64))
+            armed.astype(np.int64).copy())
