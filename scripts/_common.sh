@@ -12,7 +12,6 @@ BUILD="$REPO/build"
 export WALKERLAB_RESULTS="${WALKERLAB_RESULTS:-$BUILD/results}"
 # numba's on-disk cache: the second run of anything starts without recompiling
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$BUILD/numba-cache}"
-export MPLBACKEND=Agg
 export PYTHONHASHSEED=0
 export PIP_DISABLE_PIP_VERSION_CHECK=1
 

@@ -39,7 +39,7 @@ class ConformanceReport:
     Attributes
     ----------
     errors : dict
-        Check name -> relative error (max |a − b| / max(|b|, floor)).
+        Check name -> relative error (``max|a − b| / max(max|b|, floor)``).
     rtol : float
     """
 
@@ -139,7 +139,7 @@ def check_monodromy(fmap: Map, z, p=None, *, params=(), rtol: float = 1e-6,
     Returns
     -------
     ConformanceReport
-        ``monodromy`` (∂P), ``param_jacobian`` (∂P/∂p) and ``trivial_multiplier`` (|μ − 1|
+        ``monodromy`` (∂P), ``param_jacobian`` (∂P/∂p) and ``trivial_multiplier`` (``|μ − 1|``
         scaled by ``rtol / trivial_tol`` so one tolerance applies).
     """
     ana = fmap.evaluate(z, p, jacobian=True, params=params)

@@ -9,15 +9,12 @@ Along the branch these test functions are monitored; a sign change between two p
 located by the Illinois method on the arclength step (each trial point is corrected onto the
 branch):
 
-==================  =====================================================  =============
-bifurcation         test function                                          multipliers
-==================  =====================================================  =============
-fold                dλ/ds, the parameter component of the tangent          +1
-branch point        det [[∂F − I, ∂F/∂λ], [tᵀ]] (pitchfork, transcritical) +1
-flip                det(∂F + I)                                            −1
-Neimark–Sacker      Π_{i<j} (μ_i μ_j − 1), kept if a complex pair is on |μ|=1  e^{±iϑ}
-grazing             the clearance of a named event along the orbit          any
-==================  =====================================================  =============
+- *fold* (a multiplier at +1): ``dλ/ds``, the parameter component of the tangent;
+- *branch point* (pitchfork, transcritical; +1): ``det [[∂F − I, ∂F/∂λ], [tᵀ]]``;
+- *flip* (period doubling; −1): ``det(∂F + I)``;
+- *Neimark–Sacker* (``e^{±iϑ}``): ``Π_{i<j} (μ_i μ_j − 1)``, kept only if a complex pair
+  lies on the unit circle (otherwise it is a neutral saddle);
+- *grazing* (any multipliers): the clearance of a named event along the orbit.
 
 At a flip or branch point, :func:`switch_branch` starts the period-doubled branch or the
 other branch of the pitchfork.

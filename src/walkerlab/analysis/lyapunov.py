@@ -3,7 +3,7 @@
 For a hybrid flow, ``k`` tangent vectors are integrated with the variational equations; at
 every event they are multiplied by the saltation matrix (the tangent dynamics of a
 nonsmooth flow, Müller 1995). Every ``interval`` time units the tangent matrix is
-re-orthonormalised by a QR factorisation and the logarithms of |diag R| are accumulated;
+re-orthonormalised by a QR factorisation and the logarithms of ``|diag R|`` are accumulated;
 the exponents are their sums divided by the elapsed time. For a map, the Jacobian of each
 iterate plays the role of the tangent flow, and the exponents are per iterate.
 """

@@ -46,7 +46,7 @@ class PeriodicOrbit:
     eigenvectors : ndarray
         Columns matching ``multipliers``.
     residual : float
-        max |F(z) − z − shift| at the solution.
+        ``max|F(z) − z − shift|`` at the solution.
     iterations : int
     history : list of dict
         Newton iterations: residual and step norms.
@@ -145,7 +145,7 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
     p : mapping or array-like, optional
         Parameters.
     tol : float
-        Converged when max |F(z) − z − shift| < tol.
+        Converged when ``max|F(z) − z − shift| < tol``.
     max_iter : int
     method : {"analytic", "fd"}
         Jacobians from the variational equations with saltation, or by central differences.

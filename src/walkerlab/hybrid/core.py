@@ -393,7 +393,7 @@ def _apply_event(rhs, events, egrad, egrad_p, reset, rjac, rjac_p, caps,
                  i, Y, s, p, n, m, kt, nsp, sp_idx, sens):
     """Apply reset ``i`` to ``Y = [x, S]`` and ``s`` in place, with the saltation on ``S``.
 
-    Returns the normalised transversality h_x·f⁻ / (|h_x| |f⁻|) of the crossing.
+    Returns the normalised transversality ``h_x·f⁻ / (|h_x| |f⁻|)`` of the crossing.
     """
     x = Y[:n].copy()
     xplus = np.empty(n)

@@ -101,7 +101,7 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         An event fires only after its function has been more than this far on the side it
         crosses from; also the change that re-arms an event after a reset (units of h).
     time_tol : float, optional
-        Accuracy of event times (default 4 ε max(1, |t|)).
+        Accuracy of event times (default ``4 ε max(1, |t|)``).
     simultaneous_tol : float
         Events whose roots lie within this time of the earliest are applied together, in
         ascending event index.

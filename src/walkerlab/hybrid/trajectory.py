@@ -25,7 +25,7 @@ class EventRecord:
     s_before, s_after : ndarray
         Discrete state before and after.
     transversality : float
-        h_x·f⁻ / (|h_x| |f⁻|): 0 for a tangential (grazing) crossing, ±1 for a normal one.
+        ``h_x·f⁻ / (|h_x| |f⁻|)``: 0 for a tangential (grazing) crossing, ±1 for a normal one.
     """
 
     t: float

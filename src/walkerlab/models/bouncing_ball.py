@@ -137,7 +137,7 @@ def period_one_orbits(a: float, omega: float, r: float, g: float = 9.81,
     Raises
     ------
     ModelError
-        If the table is too weak for period-1 motion (|cos θ*| > 1).
+        If the table is too weak for period-1 motion (``|cos θ*| > 1``).
     """
     T = 2.0 * math.pi / omega
     c = (1.0 - r) * g * T / (2.0 * (1.0 + r) * a * omega)
