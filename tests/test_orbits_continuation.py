@@ -127,3 +127,40 @@ def test_neimark_sacker_of_a_planar_map():
     ns = br.of_kind("neimark_sacker")
     assert len(ns) == 1 and abs(ns[0].parameter) < 1e-7
     assert f"{w:.6f}" in ns[0].detail
+
+
+# ---- grazing: a forced linear oscillator whose orbit reaches a (non-impacting) wall ------
+
+@wl.kernels.rhs_kernel
+def _forced(x, s, p, out):            # x'' + 2 zeta x' + x = cos(theta), theta' = omega
+    out[0] = x[1]
+    out[1] = np.cos(x[2]) - 2.0 * p[0] * x[1] - x[0]
+    out[2] = p[1]
+
+
+@wl.kernels.events_kernel
+def _strobe_and_wall(x, s, p, out):
+    out[0] = np.sin(x[2])             # stroboscopic section theta = 0 mod 2 pi
+    out[1] = x[0] - p[2]              # the wall x = sigma (monitored; its reset is identity)
+
+
+@wl.kernels.reset_kernel
+def _identity(i, x, s, p, xo, so):
+    xo[:] = x
+    so[:] = s
+
+
+def test_grazing_is_located_where_the_orbit_amplitude_meets_the_wall():
+    zeta, omega = 0.1, 0.8
+    amplitude = 1.0 / np.hypot(1 - omega ** 2, 2 * zeta * omega)
+    model = wl.HybridSystem("forced_oscillator", ("x", "v", "theta"),
+                            {"zeta": zeta, "omega": omega, "sigma": amplitude + 0.3},
+                            [wl.Event("strobe", +1), wl.Event("wall", +1)], _forced,
+                            _strobe_and_wall, _identity)
+    strobe = wl.PoincareMap(model, "strobe", free=["x", "v"], t_max=20)
+    orbit = wl.find_periodic_orbit(strobe, [0.0, 0.0])
+    branch = wl.continuation(strobe, orbit, "sigma", direction=-1, ds=0.05, ds_max=0.1,
+                             bounds=(amplitude - 0.3, 5), grazing=["wall"], progress=False)
+    grazes = branch.of_kind("grazing")
+    assert len(grazes) == 1 and grazes[0].detail.startswith("wall")
+    assert abs(grazes[0].parameter - amplitude) < 1e-7

@@ -779,6 +779,18 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                     a = hs[j, i]
                     b = hs[j + 1, i]
                     d = directions[i]
+                    if (need_hd and d != 0 and d * a > 0.0 and d * b > 0.0
+                            and d * hd[j, i] > 0.0 and d * hd[j + 1, i] < 0.0):
+                        # an extremum on the far side of the guard (a monitored event whose
+                        # reset leaves the motion unchanged): its depth is a negative clearance,
+                        # so that the clearance passes through zero at grazing
+                        tm, hm = _extremum(events, kind, Dc, Y, n, s, p, xs, hw, i, d, ta, tb,
+                                           tol_theta, np.inf)
+                        if -d * hm < clear_v[i]:
+                            clear_v[i] = -d * hm
+                            clear_t[i] = t + tm * h
+                            _dense_eval(kind, Dc, Y, tm, n, xs)
+                            clear_x[i] = xs
                     if np.isnan(a) or np.isnan(b) or t + tb * h <= blank_until[i]:
                         if np.isnan(b) or t + tb * h <= blank_until[i]:
                             armed_scan[i] = False
@@ -932,6 +944,10 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
             ev_xa[ne - 1] = Y[:n]
             ev_sa[ne - 1] = s
             applied[i] = True
+            if clear_v[i] > 0.0:              # it crossed: the clearance is not positive
+                clear_v[i] = -1e-300
+                clear_t[i] = t
+                clear_x[i] = ev_xb[ne - 1]
             occ[i] += 1
             if terminal[i] > 0 and occ[i] >= terminal[i]:
                 stop = True

@@ -116,9 +116,12 @@ class Trajectory:
     occurrences : dict
         Number of occurrences of each event.
     closest_approach : dict
-        Per event: the smallest clearance (distance of an interior extremum of the event
-        function from zero on the side it crosses from; negative once crossed) seen, as
-        ``(clearance, time, state)``; ``(inf, nan, None)`` when none was seen.
+        Per event: the smallest clearance seen, as ``(clearance, time, state)``, or
+        ``(inf, nan, None)``. The clearance of an interior extremum of the event function on
+        the side it crosses from is its distance from zero; an extremum beyond the guard
+        (possible when the event's reset leaves the motion unchanged, i.e. a monitor)
+        counts negative with its depth; an event that fired without such an extremum has
+        clearance ``-1e-300``. Through a grazing bifurcation the clearance changes sign.
     armed : ndarray of bool
         Arming of each event at the end: pass it as ``armed`` to continue the run exactly.
     stats : dict
