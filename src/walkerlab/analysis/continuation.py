@@ -427,7 +427,7 @@ def _locate(prob, a, step, name, fa, fb, tol, max_iter, iterations: int = 30):
 
 def iterated_map(fmap: Map, n: int) -> Map:
     """The map applied ``n`` times (a PoincareMap with ``period`` multiplied by n)."""
-    if hasattr(fmap, "with_period"):
+    if getattr(fmap, "composable", False):
         return fmap.with_period(fmap.period * n)
     return _IteratedMap(fmap, n)
 

@@ -41,8 +41,18 @@ class PoincareMap(Map):
         Name of the event that defines the section.
     period : int
         Number of section crossings per map iterate (period-n maps).
-    s0 : mapping or array-like, optional
-        Discrete state just after the section event (default: the model's defaults).
+    s0 : mapping, array-like or callable, optional
+        Discrete state just after the section event (default: the model's defaults), or
+        ``s0(x, p) -> s`` deriving it from the continuous state (e.g. a walker's
+        ``consistent_discrete``), which keeps the map valid when a contact mode at the
+        section changes along a branch.
+    arrival : str, optional
+        End the map at this event instead of the section (default: the section itself).
+    transform : (ndarray, callable), optional
+        ``(R, s_map)`` applied after arrival: the state becomes ``R x`` and the discrete
+        state ``s_map(s)``. With a symmetry (e.g. a walker's mirror, arrival at the other
+        leg's crossing) this gives the symmetry-reduced half map, whose fixed points are
+        the symmetric orbits.
     free : sequence of str or int, optional
         State components that are the map's coordinates (default: all).
     reference : mapping or array-like, optional
@@ -63,6 +73,7 @@ class PoincareMap(Map):
     """
 
     def __init__(self, system: HybridSystem, section: str, *, period: int = 1, s0=None,
+                 arrival: str | None = None, transform=None,
                  free: Sequence[str | int] | None = None, reference=None,
                  shift: Mapping[str, float] | None = None, p: Mapping | None = None,
                  t_max: float = 100.0, min_return_time: float = 1e-3,
@@ -73,7 +84,16 @@ class PoincareMap(Map):
         self.section = section
         self.section_index = system.event_index(section)
         self.period = int(period)
-        self.s0 = system.discrete_vector(s0)
+        self.s0 = s0 if callable(s0) else system.discrete_vector(s0)
+        self.arrival = section if arrival is None else arrival
+        self.arrival_index = system.event_index(self.arrival)
+        if transform is not None:
+            R, s_map = transform
+            R = np.asarray(R, dtype=float)
+            if R.shape != (system.n, system.n):
+                raise ModelError(f"transform matrix must be {system.n} x {system.n}")
+            transform = (R, s_map)
+        self.transform = transform
         if free is None:
             self.free = np.arange(system.n)
         else:
@@ -98,8 +118,22 @@ class PoincareMap(Map):
     def default_parameters(self) -> np.ndarray:
         return self._defaults.copy()
 
+    @property
+    def composable(self) -> bool:
+        """Whether ``with_period`` applies (the map returns to its own section untransformed)."""
+        return self.arrival == self.section and self.transform is None
+
+    def discrete_state(self, x, p) -> np.ndarray:
+        """The discrete state the map starts from at ``x``."""
+        return (self.system.discrete_vector(self.s0(x, p)) if callable(self.s0)
+                else self.s0)
+
     def with_period(self, period: int) -> "PoincareMap":
-        """The same map iterated ``period`` times per evaluation."""
+        """The same map iterated ``period`` times per evaluation (a map that returns to its
+        own section untransformed; use :func:`walkerlab.iterated_map` for any map)."""
+        if not self.composable:
+            raise ModelError("with_period needs a map that returns to its own section "
+                             "untransformed; use walkerlab.iterated_map")
         return PoincareMap(self.system, self.section, period=period, s0=self.s0,
                            free=self.free, reference=self.reference,
                            shift={self.system.states[i]: v * period / self.period
@@ -117,26 +151,30 @@ class PoincareMap(Map):
     def _evaluate(self, z, p, jacobian, params):
         sys = self.system
         x0 = self.full_state(z)
-        traj = integrate(sys, x0, (0.0, self.t_max), s0=self.s0, p=p,
-                         terminal={self.section: self.period}, stm=jacobian,
+        traj = integrate(sys, x0, (0.0, self.t_max), s0=self.discrete_state(x0, p), p=p,
+                         terminal={self.arrival: self.period}, stm=jacobian,
                          param_sensitivity=params,
-                         blank={self.section: self.min_return_time}, **self.integrator)
-        if traj.status != "terminal":
-            raise SectionError(f"model {sys.name!r}: the section {self.section!r} was crossed "
-                               f"{traj.occurrences[self.section]} of {self.period} times within "
+                         blank={self.section: self.min_return_time,
+                                self.arrival: self.min_return_time}, **self.integrator)
+        if traj.status != "terminal" or traj.occurrences[self.arrival] < self.period:
+            raise SectionError(f"model {sys.name!r}: the section {self.arrival!r} was crossed "
+                               f"{traj.occurrences[self.arrival]} of {self.period} times within "
                                f"t_max={self.t_max:g} (the motion fell or left the section's "
                                "domain); raise t_max or start nearer an orbit", traj)
-        extra = dict(time=traj.t, x=traj.x, s=traj.s, trajectory=traj,
+        R = None if self.transform is None else self.transform[0]
+        x_img = traj.x if R is None else R @ traj.x
+        s_img = traj.s if self.transform is None else np.asarray(self.transform[1](traj.s))
+        extra = dict(time=traj.t, x=x_img, s=s_img, trajectory=traj,
                      events=traj.events.sequence(), clearance=traj.closest_approach)
         A = B = None
         if jacobian or params:
             last = traj.events[len(traj.events) - 1]
-            if last.index != self.section_index:
-                raise SectionError(f"the section event {self.section!r} coincided with event "
+            if last.index != self.arrival_index:
+                raise SectionError(f"the section event {self.arrival!r} coincided with event "
                                    f"{last.name!r} at t={last.t:g}; choose another section", traj)
             fm = sys.f(last.x_before, last.s_before, p)
             fp = sys.f(traj.x, traj.s, p)
-            hx = sys.event_gradient(self.section_index, last.x_before, last.s_before, p)
+            hx = sys.event_gradient(self.arrival_index, last.x_before, last.s_before, p)
             denom = float(hx @ fm)
             if denom == 0.0:
                 raise SectionError(f"the orbit touches the section {self.section!r} "
@@ -144,19 +182,24 @@ class PoincareMap(Map):
             if jacobian:
                 M = traj.stm
                 DP = M - np.outer(fp, hx @ traj.stm_before_last_event) / denom
+                if R is not None:
+                    M, DP, fp = R @ M, R @ DP, R @ fp
                 A = DP[np.ix_(self.free, self.free)]
                 extra["monodromy"] = M
                 extra["reduced_monodromy"] = M[np.ix_(self.free, self.free)]
                 extra["flow_direction"] = fp[self.free]
             if params:
-                hp = sys.event_gradient_p(self.section_index, last.x_before, last.s_before, p)
+                fpp = sys.f(traj.x, traj.s, p)
+                hp = sys.event_gradient_p(self.arrival_index, last.x_before, last.s_before, p)
                 idx = [sys.parameter_index(q) for q in params]
                 Pp = (traj.param_sensitivity
-                      - np.outer(fp, hx @ traj.param_sensitivity_before_last_event + hp[idx])
+                      - np.outer(fpp, hx @ traj.param_sensitivity_before_last_event + hp[idx])
                       / denom)
-                B = Pp[self.free]
-        return MapEvaluation(np.asarray(z, dtype=float), traj.x[self.free], A, B, p, extra)
+                B = (Pp if R is None else R @ Pp)[self.free]
+        return MapEvaluation(np.asarray(z, dtype=float), x_img[self.free], A, B, p, extra)
 
     def __repr__(self) -> str:
-        return (f"PoincareMap({self.system.name!r}, section={self.section!r}, "
+        arr = "" if self.arrival == self.section else f", arrival={self.arrival!r}"
+        tr = "" if self.transform is None else ", transformed"
+        return (f"PoincareMap({self.system.name!r}, section={self.section!r}{arr}{tr}, "
                 f"period={self.period}, coordinates={list(self.coordinate_names)})")

@@ -963,7 +963,13 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                 else:
                     armed[i] = directions[i] * v < -etol
             else:
-                armed[i] = armed_scan[i]
+                # untouched by the resets: armed if it was at the start of the step or is on
+                # its pre-crossing side now (the scan's arming refers to the end of a
+                # sub-interval, which may lie beyond this instant)
+                if directions[i] == 0:
+                    armed[i] = armed[i] or abs(v) > etol
+                else:
+                    armed[i] = armed[i] or directions[i] * v < -etol
         # guard velocity just after the reset: an event whose motion now heads back to the
         # side it crosses from (a bounce) must arm again before it can be crossed; crossing
         # back without arming means the bounces fell below event_tol (chattering)

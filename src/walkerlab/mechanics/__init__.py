@@ -1,0 +1,1 @@
+"""Multibody mechanics: the walker equations by Kane's method and code generation."""

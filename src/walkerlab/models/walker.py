@@ -1,0 +1,416 @@
+"""The passive walker family (thesis chapter 3): 2D, planar, extended 2D and 3D walkers.
+
+Every walker comes from one Kane's-method derivation (:mod:`walkerlab.mechanics.walker_equations`)
+and one set of hybrid kernels (``walker_kernels_template.py``). The variants differ by which
+coordinates are held fixed and by parameters — hip width, the number and position of the
+foot contact points — never by copies of the equations:
+
+====================  ==========================================  ====  =====================
+factory               constraint                                  DOF   foot points per foot
+====================  ==========================================  ====  =====================
+``walker_2d``         nominal plane: q2 = q4 = q5 = 0               7    1
+``planar_walker``     no roll (q4 = 0), heading q5 = ``heading``     8    2 (wide)
+``extended_2d_walker`` none; zero hip width, symmetric feet        10    2 (inner, outer toe)
+``walker_3d``         none; hip width > 0                          10    2 (toe line) or 4 (heels)
+====================  ==========================================  ====  =====================
+
+Forces (thesis 3.3.4): gravity; per foot point a ground spring-damper (eq. 3.38) — normal
+spring with the damping dropped while rebounding, tangential spring to the touchdown anchor
+plus damping, no friction limit; one-sided knee spring-damper in hyperextension (eq. 3.44);
+hip dampers between torso and thighs (eqs 3.39–3.41). Every force switch is an event.
+
+The printed spring constants of appendix A ("50 N/m" for ground and knee) cannot be right (a
+50 N/m ground spring would sink the 7.5 kg walker 1.5 m). The defaults here follow an
+independent probe of the planar model that found a stable gait for ground stiffness 1e4–1e6
+N/m and knee stiffness 1e3–1.5e4 N·m/rad; see :data:`PARAMETERS` for every value and its
+source.
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+
+from ..errors import ModelError
+from ..hybrid.system import Event, HybridSystem, Parameter
+from ..mechanics import walker_equations as weq
+from ..mechanics.codegen import CodegenTimes, GeneratedFunction, generate_source, \
+    load_cached_module
+
+__all__ = ["PARAMETERS", "WalkerSystem", "walker_2d", "planar_walker", "extended_2d_walker",
+           "walker_3d", "walker_from_parameters", "codegen_report"]
+
+_T = "thesis App. A"
+_PROBE = ("chosen here: App. A's printed value cannot be right; an independent planar probe "
+          "found a stable gait with this value (gait_probe.md)")
+
+#: The walker's parameters (foot points are added per model): value, unit, source.
+PARAMETERS = (
+    Parameter("g", 9.81, "m/s^2", _T, "gravity"),
+    Parameter("gamma", 0.06, "rad", "thesis 3.4.1 (2D branch studied near 0.06)", "slope"),
+    Parameter("m_torso", 0.8, "kg", _T, "torso mass"),
+    Parameter("m_thigh", 2.354, "kg", _T, "thigh (upper leg) mass, each"),
+    Parameter("m_shank", 1.013, "kg", _T, "shank (lower leg) mass, each"),
+    Parameter("I_torso_x", 2.2, "kg m^2", _T + " (axes mapped, see below)", "torso, fore-aft"),
+    Parameter("I_torso_y", 2.0, "kg m^2", _T + " (axes mapped, see below)", "torso, hip line"),
+    Parameter("I_torso_z", 2.2, "kg m^2", _T + " (axes mapped, see below)", "torso, vertical"),
+    Parameter("I_thigh_x", 0.01, "kg m^2", _T + " (axes mapped)", "thigh, fore-aft"),
+    Parameter("I_thigh_y", 0.008, "kg m^2", _T + " (axes mapped)", "thigh, hinge"),
+    Parameter("I_thigh_z", 0.001, "kg m^2", _T + " (axes mapped)", "thigh, along the leg"),
+    Parameter("I_shank_x", 0.01, "kg m^2", _T + " (axes mapped)", "shank, fore-aft"),
+    Parameter("I_shank_y", 0.0393, "kg m^2", _T + " (axes mapped)", "shank, hinge"),
+    Parameter("I_shank_z", 0.001, "kg m^2", _T + " (axes mapped)", "shank, along the leg"),
+    Parameter("thigh_length", 0.35, "m", _T, "hip to knee"),
+    Parameter("thigh_cm_z", -0.09, "m", _T, "thigh centre of mass below the hip"),
+    Parameter("shank_cm_x", 0.0432, "m", _T, "shank centre of mass, fore-aft from the knee"),
+    Parameter("shank_cm_z", -0.1663, "m", _T, "shank centre of mass, below the knee"),
+    Parameter("hip_half_width", 0.0, "m", "thesis 3.1: zero for 2D, planar, extended 2D",
+              "half the distance between the hip joints"),
+    Parameter("heading", 0.0, "rad", "planar walker only (its fixed heading)",
+              "heading of the planar walker relative to the fall line"),
+    Parameter("c_hip", 0.04, "N m s/rad", _T + " (printed N s/m)", "hip damper"),
+    Parameter("k_knee", 5e3, "N m/rad", _PROBE, "knee stop stiffness (hyperextension)"),
+    Parameter("c_knee", 20.0, "N m s/rad", _T + " (printed N s/m)", "knee stop damping"),
+    Parameter("c_knee_rebound", 20.0, "N m s/rad",
+              "chosen here: App. C carries a separate knee rebound damping without a value; "
+              "equal to c_knee as in eq. 3.44 and the probe", "knee stop damping while opening"),
+    Parameter("k_ground", 1e5, "N/m", _PROBE, "ground normal stiffness"),
+    Parameter("c_ground", 500.0, "N s/m", _T, "ground normal damping (compression)"),
+    Parameter("c_ground_rebound", 0.0, "N s/m", "thesis eq. 3.38 (no damping in rebound)",
+              "ground normal damping while rebounding"),
+    Parameter("k_ground_t", 1e5, "N/m", "chosen here: equal to the normal stiffness (probe)",
+              "ground tangential stiffness (to the touchdown anchor)"),
+    Parameter("c_ground_t", 500.0, "N s/m", "chosen here: equal to the normal damping (probe)",
+              "ground tangential damping"),
+    Parameter("fall_height", 0.45, "m", "chosen here: well below any gait's hip height",
+              "hip height below which the walker has fallen (an event)"),
+)
+
+_BASE_NAMES = tuple(q.name for q in PARAMETERS)
+_TOE = (0.1482, -0.4795)         # thesis App. A: (0.105, ., -0.3132) + shank COM (0.0432, -0.1663)
+_TOE_SOURCE = "thesis App. A: (0.105, *, -0.3132) from the shank centre of mass"
+
+
+def _foot_parameter_names(m: int) -> list[str]:
+    return [f"foot_{side}{j}_{c}" for side in "LR" for j in range(m) for c in "xyz"]
+
+
+# ---- generated code ------------------------------------------------------------------------
+
+def _equations_source(variant: str) -> str:
+    eq = weq.derive_walker(variant)
+    names = list(_BASE_NAMES)
+    psyms = [eq.params.get(n) for n in names]
+    n = len(eq.q)
+    M = eq.mass_matrix
+    fr = sp.Matrix.vstack(*[sp.Matrix.vstack(eq.knee[s], eq.shank_rotation[s].reshape(9, 1),
+                                             eq.knee_velocity[s], eq.shank_omega[s])
+                            for s in "LR"])
+    skel = sp.Matrix.vstack(eq.hips["L"], eq.hips["R"], eq.knee["L"], eq.knee["R"])
+    args = [("q", eq.q), ("u", eq.u), ("p", psyms)]
+    funcs = [
+        GeneratedFunction("mass_forcing", args + [("w", eq.w)], [("M", M), ("f", eq.forcing)],
+                          "Mass matrix and forcing f0 + B w of the dynamical equations."),
+        GeneratedFunction("kinematics", args, [("qd", eq.qdot)],
+                          "Kinematic differential equations q' = K(q) u."),
+        GeneratedFunction("shank_frames", args, [("fr", fr)],
+                          "Per side: knee position, rotation N<-shank (row-major), knee "
+                          "velocity, shank angular velocity; N components."),
+        GeneratedFunction("energies", args, [("e", sp.Matrix([eq.kinetic, eq.potential]))],
+                          "Kinetic and gravitational potential energy."),
+        GeneratedFunction("skeleton", args, [("pts", skel)],
+                          "Hip joints L, R and knees L, R (N components)."),
+    ]
+    free = eq.free
+    consts = {"VARIANT": variant, "FREE": free, "NQ": n}
+    for k in (1, 2, 3, 6, 7, 8, 9, 10):
+        consts[f"IQ{k}"] = free.index(k) if k in free else -1
+    for i, name in enumerate(names):
+        consts["P_" + name.upper()] = i
+    consts["FOOT0"] = len(names)
+    return generate_source(funcs, f"Generated equations of the {variant} walker (do not edit).",
+                           consts)
+
+
+def _derivation_key(variant: str) -> str:
+    src = inspect.getsource(weq) + inspect.getsource(_equations_source)
+    return "\n".join([variant, sp.__version__, repr(_BASE_NAMES), src])
+
+
+_MODULES: dict = {}
+_TIMES: dict = {}
+
+
+def _modules(variant: str):
+    """The generated equations and kernels of a variant (cached on disk and in memory)."""
+    if variant in _MODULES:
+        return _MODULES[variant]
+    eqs, t_gen, cached = load_cached_module(f"walker_{variant}_equations",
+                                            _derivation_key(variant),
+                                            lambda: _equations_source(variant))
+    template = (Path(__file__).with_name("walker_kernels_template.py")).read_text("utf-8")
+    source = template.replace("from __EQUATIONS__ import", f"from {eqs.__name__} import")
+    kern, _, _ = load_cached_module(f"walker_{variant}_kernels", source + eqs.__name__,
+                                    lambda: source)
+    _TIMES[variant] = CodegenTimes(derivation=t_gen, cached=cached)
+    _MODULES[variant] = (eqs, kern)
+    return eqs, kern
+
+
+def codegen_report() -> dict:
+    """Derivation + code-generation seconds of each variant built in this process
+    (0 when the generated code came from the disk cache)."""
+    return {v: dict(generation_s=t.derivation, from_cache=t.cached) for v, t in _TIMES.items()}
+
+
+# ---- the model ---------------------------------------------------------------------------------
+
+@dataclass(eq=False, repr=False)
+class WalkerSystem(HybridSystem):
+    """A walker: a :class:`~walkerlab.HybridSystem` with the walker's layout and helpers.
+
+    Extra attributes: ``variant``, ``points_per_foot``, ``free`` (thesis numbers of the
+    coordinates), ``equations`` (the generated module).
+    """
+
+    variant: str = "2d"
+    points_per_foot: int = 1
+    free: tuple = ()
+    equations: object = None
+
+    @property
+    def nq(self) -> int:
+        return len(self.free)
+
+    def q_index(self, k: int) -> int:
+        """Index in the state of thesis coordinate q_k (ModelError if it is fixed here)."""
+        if k not in self.free:
+            raise ModelError(f"q{k} is not a coordinate of the {self.variant} walker")
+        return self.free.index(k)
+
+    def anchor_index(self, side: str, j: int) -> int:
+        """Index of the first anchor coordinate of foot point j of side 'L' or 'R'."""
+        k = (0 if side == "L" else self.points_per_foot) + j
+        return 2 * self.nq + 2 * k
+
+    def make_state(self, q=None, u=None, anchors=None) -> np.ndarray:
+        """A state from thesis-numbered coordinates and speeds, e.g. ``q={3: 0.8, 7: -0.2}``."""
+        x = np.zeros(self.n)
+        for k, v in (q or {}).items():
+            x[self.q_index(k)] = v
+        for k, v in (u or {}).items():
+            x[self.nq + self.q_index(k)] = v
+        for (side, j), (ax, ay) in (anchors or {}).items():
+            i = self.anchor_index(side, j)
+            x[i], x[i + 1] = ax, ay
+        return x
+
+    def consistent_discrete(self, x, p=None) -> np.ndarray:
+        """The discrete state that matches a continuous state: each foot point in the air
+        (height > 0), compressing (height <= 0, sinking) or rebounding; each knee free
+        (angle > 0) or on its stop (compressing, or rebounding when ``c_knee_rebound``
+        differs from ``c_knee``). Use it to start integrations and as the discrete state
+        of Poincaré maps (``PoincareMap(..., s0=walker.consistent_discrete)``)."""
+        x = np.asarray(x, dtype=float)
+        pv = self.parameter_vector(p)
+        m = self.points_per_foot
+        s = np.zeros(2 * m + 2, dtype=np.int64)
+        q, u = x[:self.nq].copy(), x[self.nq:2 * self.nq].copy()
+        fr = np.empty(36)
+        self.equations.shank_frames(q, u, pv, fr)
+        f0 = self.equations.FOOT0
+        for si in range(2):
+            Rm = fr[18 * si + 3:18 * si + 12].reshape(3, 3)
+            omega = fr[18 * si + 15:18 * si + 18]
+            for j in range(m):
+                k = si * m + j
+                rc = Rm @ pv[f0 + 3 * k:f0 + 3 * k + 3]
+                height = fr[18 * si + 2] + rc[2]
+                rate = fr[18 * si + 14] + np.cross(omega, rc)[2]
+                s[k] = 0 if height > 0 else (1 if rate <= 0 else 2)
+        qd = np.empty(self.nq)
+        self.equations.kinematics(q, u, pv, qd)
+        split = pv[self.parameter_index("c_knee_rebound")] != pv[self.parameter_index("c_knee")]
+        for side, k in ((0, 8), (1, 10)):
+            i = self.q_index(k)
+            s[2 * m + side] = 0 if x[i] > 0 else (2 if split and qd[i] > 0 else 1)
+        return s
+
+    def section_coordinates(self) -> list[int]:
+        """State indices that are coordinates of a Poincaré map of the walker: all but the
+        cyclic ones (the position in the ground plane q1, q2, and the torso pitch q6 — the
+        torso is a flywheel about the hip line — and, in the 2D walker, the unused lateral
+        anchor components), whose multipliers would be exactly 1."""
+        drop = {self.q_index(k) for k in (1, 2, 6) if k in self.free}
+        if self.variant == "2d":
+            drop |= {i for i, name in enumerate(self.states) if name.endswith("_y")}
+        return [i for i in range(self.n) if i not in drop]
+
+    def mirror_matrix(self) -> np.ndarray:
+        """Reflection in the sagittal plane with left and right exchanged (state space)."""
+        n, nq, m = self.n, self.nq, self.points_per_foot
+        R = np.zeros((n, n))
+        swap = {7: 9, 8: 10, 9: 7, 10: 8}
+        flip = {2, 4, 5}
+        for k in self.free:
+            i, j = self.q_index(k), self.q_index(swap.get(k, k))
+            sgn = -1.0 if k in flip else 1.0
+            R[j, i] = sgn
+            R[nq + j, nq + i] = sgn
+        for j in range(m):
+            a, b = self.anchor_index("L", j), self.anchor_index("R", j)
+            R[b, a], R[b + 1, a + 1] = 1.0, -1.0
+            R[a, b], R[a + 1, b + 1] = 1.0, -1.0
+        return R
+
+    def mirror_discrete(self, s) -> np.ndarray:
+        """The discrete state with left and right exchanged."""
+        s = np.asarray(s)
+        m = self.points_per_foot
+        return np.concatenate([s[m:2 * m], s[:m], s[2 * m + 1:2 * m + 2], s[2 * m:2 * m + 1]])
+
+    def energies(self, x, p=None) -> tuple[float, float]:
+        """(kinetic, gravitational potential) energy in J."""
+        x = np.asarray(x, dtype=float)
+        e = np.empty(2)
+        self.equations.energies(x[:self.nq].copy(), x[self.nq:2 * self.nq].copy(),
+                                self.parameter_vector(p), e)
+        return float(e[0]), float(e[1])
+
+    def skeleton(self, x, p=None) -> dict:
+        """Positions (N components) of the hip centre, hip joints, knees and foot points."""
+        x = np.asarray(x, dtype=float)
+        pv = self.parameter_vector(p)
+        q, u = x[:self.nq].copy(), x[self.nq:2 * self.nq].copy()
+        pts = np.empty(12)
+        self.equations.skeleton(q, u, pv, pts)
+        fr = np.empty(36)
+        self.equations.shank_frames(q, u, pv, fr)
+        out = {"hip_L": pts[0:3], "hip_R": pts[3:6], "knee_L": pts[6:9], "knee_R": pts[9:12]}
+        out["hip_centre"] = 0.5 * (pts[0:3] + pts[3:6])
+        f0 = self.equations.FOOT0
+        for si, side in enumerate("LR"):
+            Rm = fr[18 * si + 3:18 * si + 12].reshape(3, 3)
+            feet = []
+            for j in range(self.points_per_foot):
+                k = si * self.points_per_foot + j
+                feet.append(fr[18 * si:18 * si + 3] + Rm @ pv[f0 + 3 * k:f0 + 3 * k + 3])
+            out["feet_" + side] = np.array(feet)
+        return out
+
+
+def _events(m: int) -> list[Event]:
+    ev = []
+    for side in "LR":
+        for j in range(m):
+            pt = f"{side}{j}"
+            ev += [Event(f"touchdown_{pt}", -1, f"foot point {pt} reaches the ground"),
+                   Event(f"rebound_{pt}", +1, f"foot point {pt} stops sinking"),
+                   Event(f"recompress_{pt}", -1, f"foot point {pt} sinks again"),
+                   Event(f"liftoff_{pt}", +1, f"foot point {pt} leaves the ground")]
+    for side in "LR":
+        ev += [Event(f"knee_lock_{side}", -1, f"{side} knee reaches its stop (hyperextension)"),
+               Event(f"knee_rebound_{side}", +1, f"{side} knee starts opening from the stop"),
+               Event(f"knee_recompress_{side}", -1, f"{side} knee presses the stop again"),
+               Event(f"knee_release_{side}", +1, f"{side} knee leaves its stop")]
+    ev += [Event("left_swing", +1, "the left foot passes the right going forward (q9 = q7)"),
+           Event("right_swing", +1, "the right foot passes the left going forward (q7 = q9)"),
+           Event("fall", -1, "the hip falls below fall_height")]
+    return ev
+
+
+def walker_from_parameters(variant: str, feet: dict, name: str, description: str,
+                           **overrides) -> WalkerSystem:
+    """Build a walker of ``variant`` with foot points ``feet = {"L": [(x, y, z), ...], "R": ...}``
+    (shank frame, relative to the knee, m) and parameter overrides.
+
+    Raises
+    ------
+    ModelError
+        Unknown parameter names, or feet with different numbers of points.
+    """
+    m = len(feet["L"])
+    if len(feet["R"]) != m or m < 1:
+        raise ModelError("both feet need the same number (>= 1) of contact points")
+    eqs, kern = _modules(variant)
+    params = list(PARAMETERS)
+    for side in "LR":
+        for j, pt in enumerate(feet[side]):
+            for c, v in zip("xyz", pt):
+                params.append(Parameter(f"foot_{side}{j}_{c}", float(v), "m", _TOE_SOURCE if c != "y"
+                                        else "chosen per model (foot width)",
+                                        f"foot point {side}{j}, {c} in the shank frame"))
+    unknown = set(overrides) - {q.name for q in params}
+    if unknown:
+        raise ModelError(f"unknown walker parameters {sorted(unknown)}; known: "
+                         f"{', '.join(q.name for q in params)}")
+    params = [Parameter(q.name, float(overrides[q.name]), q.unit,
+                        q.source if q.name not in overrides else "set by the caller",
+                        q.description) if q.name in overrides else q for q in params]
+    free = tuple(eqs.FREE)
+    states = ([f"q{k}" for k in free] + [f"u{k}" for k in free]
+              + [f"a_{side}{j}_{c}" for side in "LR" for j in range(m) for c in "xy"])
+    discrete = {f"contact_{side}{j}": 0 for side in "LR" for j in range(m)}
+    discrete.update({"knee_L": 0, "knee_R": 0})
+    return WalkerSystem(
+        name=name, states=states, parameters=params, events=_events(m), rhs=kern.rhs,
+        events_kernel=kern.events, reset=kern.reset, discrete=discrete,
+        description=description, variant=variant, points_per_foot=m, free=free, equations=eqs)
+
+
+def walker_2d(**parameters) -> WalkerSystem:
+    """The 2D walker: confined to the nominal plane, one contact point per foot (7 DOF)."""
+    toe = (_TOE[0], 0.0, _TOE[1])
+    return walker_from_parameters("2d", {"L": [toe], "R": [toe]}, "walker_2d",
+                                  "five-body walker in the nominal plane, point feet",
+                                  **parameters)
+
+
+def planar_walker(foot_half_width: float = 0.5, **parameters) -> WalkerSystem:
+    """The planar walker: zero hip width, very wide feet (a point at either end); roll is
+    held at zero and the heading at the parameter ``heading`` (8 DOF: it can drift sideways)."""
+    pts = [(_TOE[0], foot_half_width, _TOE[1]), (_TOE[0], -foot_half_width, _TOE[1])]
+    return walker_from_parameters("planar", {"L": pts, "R": pts}, "planar_walker",
+                                  "walker with infinitely wide feet (no roll, fixed heading)",
+                                  **parameters)
+
+
+def extended_2d_walker(foot_half_width: float = 0.1, **parameters) -> WalkerSystem:
+    """The extended 2D walker: zero hip width, finite symmetric feet (two points per foot),
+    all 10 DOF free; it contains every motion of the 2D walker."""
+    pts = [(_TOE[0], foot_half_width, _TOE[1]), (_TOE[0], -foot_half_width, _TOE[1])]
+    return walker_from_parameters("3d", {"L": pts, "R": pts}, "extended_2d_walker",
+                                  "zero hip width, symmetric feet, free in space",
+                                  **{"hip_half_width": 0.0, **parameters})
+
+
+def walker_3d(hip_half_width: float = 0.08, foot_half_width: float = 0.05, heels: bool = False,
+              heel_x: float = -0.02, **parameters) -> WalkerSystem:
+    """A 3D walker: hip width > 0 and a toe line (two points per foot: outer and inner toe),
+    or with ``heels=True`` four points per foot (toes and heels).
+
+    Parameters
+    ----------
+    hip_half_width : float
+        Half the distance between the hip joints (m); not given in the thesis, chosen.
+    foot_half_width : float
+        Half the distance between a foot's inner and outer points (m); chosen.
+    heels : bool
+        Add two heel points per foot at ``heel_x`` (fore-aft from the knee, m; chosen).
+    """
+    def foot(side):
+        out = +1.0 if side == "L" else -1.0          # the outer toe lies away from the body
+        pts = [(_TOE[0], out * foot_half_width, _TOE[1]), (_TOE[0], -out * foot_half_width,
+                                                           _TOE[1])]
+        if heels:
+            pts += [(heel_x, out * foot_half_width, _TOE[1]),
+                    (heel_x, -out * foot_half_width, _TOE[1])]
+        return pts
+    return walker_from_parameters("3d", {"L": foot("L"), "R": foot("R")},
+                                  "walker_3d_heels" if heels else "walker_3d_toe_line",
+                                  "3D walker with " + ("heels" if heels else "a toe line"),
+                                  **{"hip_half_width": hip_half_width, **parameters})

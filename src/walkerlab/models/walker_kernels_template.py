@@ -1,0 +1,239 @@
+"""Hybrid-system kernels of the walker family (a template).
+
+This file is not imported from the package: :mod:`walkerlab.models.walker` copies it next to
+the generated equations of a walker variant, replacing the import of ``__EQUATIONS__`` by
+that module, so that numba compiles and caches it with the variant's constants (``NQ``, the
+state indices ``IQ*``, the parameter indices ``P_*``).
+
+State ``x = (q, u, a)``: the free coordinates, their speeds, and two anchor coordinates per
+foot point (the touchdown point in the ground plane, relative to the hip centre's ``(q1,
+q2)``). Discrete state ``s = (contact mode of each foot point, knee mode L, knee mode R)``;
+contact modes 0 air, 1 compression, 2 rebound; knee modes 0 free, 1 compression, 2 rebound.
+Foot points are ordered left foot then right foot; ``m`` per foot.
+
+Events, in index order: per foot point k (4 each) ``touchdown`` (height crosses 0 downwards,
+in air), ``rebound`` (height rate crosses 0 upwards, compressing), ``recompress`` (height
+rate crosses 0 downwards, rebounding), ``liftoff`` (height crosses 0 upwards, in contact);
+per knee (4 each) ``lock``, ``rebound``, ``recompress``, ``release`` on the knee angle and
+rate (rebound and recompress only when ``c_knee_rebound`` differs from ``c_knee``; otherwise an
+engaged knee stays in mode 1); then ``left_swing`` (q9 − q7 crosses 0 upwards: the left foot passes the right going
+forward), ``right_swing`` and ``fall`` (hip height below ``fall_height``).
+"""
+
+import math
+
+import numba
+import numpy as np
+
+from walkerlab.hybrid import kernels as K
+from __EQUATIONS__ import (FOOT0, IQ1, IQ2, IQ3, IQ6, IQ7, IQ8, IQ9, IQ10, NQ, P_C_GROUND,  # noqa
+                           P_C_GROUND_REBOUND, P_C_GROUND_T, P_C_HIP, P_C_KNEE,
+                           P_C_KNEE_REBOUND, P_FALL_HEIGHT, P_K_GROUND, P_K_GROUND_T, P_K_KNEE,
+                           kinematics, mass_forcing, shank_frames)
+
+EV_PER_POINT = 4
+EV_PER_KNEE = 4
+
+
+# ---- linear algebra and kinematics helpers (inlined into the kernels by numba) -----------
+
+@numba.njit(cache=True)
+def solve_spd(M, f, out):
+    """Solve M out = f for symmetric positive definite M (Cholesky, in place on M)."""
+    n = f.size
+    for j in range(n):
+        s = M[j, j]
+        for k in range(j):
+            s -= M[j, k] * M[j, k]
+        d = math.sqrt(s)
+        M[j, j] = d
+        for i in range(j + 1, n):
+            s = M[i, j]
+            for k in range(j):
+                s -= M[i, k] * M[j, k]
+            M[i, j] = s / d
+    for i in range(n):
+        s = f[i]
+        for k in range(i):
+            s -= M[i, k] * out[k]
+        out[i] = s / M[i, i]
+    for i in range(n - 1, -1, -1):
+        s = out[i]
+        for k in range(i + 1, n):
+            s -= M[k, i] * out[k]
+        out[i] = s / M[i, i]
+
+
+@numba.njit(cache=True)
+def point_state(fr, side, p, k, pos, vel, rc):
+    """Position, velocity (N components) and knee-relative offset of foot point k."""
+    b = 18 * side
+    c0 = p[FOOT0 + 3 * k]
+    c1 = p[FOOT0 + 3 * k + 1]
+    c2 = p[FOOT0 + 3 * k + 2]
+    for i in range(3):
+        rc[i] = fr[b + 3 + 3 * i] * c0 + fr[b + 4 + 3 * i] * c1 + fr[b + 5 + 3 * i] * c2
+        pos[i] = fr[b + i] + rc[i]
+    w0, w1, w2 = fr[b + 15], fr[b + 16], fr[b + 17]
+    vel[0] = fr[b + 12] + w1 * rc[2] - w2 * rc[1]
+    vel[1] = fr[b + 13] + w2 * rc[0] - w0 * rc[2]
+    vel[2] = fr[b + 14] + w0 * rc[1] - w1 * rc[0]
+
+
+@numba.njit(cache=True)
+def contact_force(x, s, p, q1, q2, k, pos, vel, F):
+    """Ground reaction on foot point k (thesis eq. 3.38), zero in the air."""
+    mode = s[k]
+    if mode == 0:
+        F[0] = 0.0
+        F[1] = 0.0
+        F[2] = 0.0
+        return
+    ax = x[2 * NQ + 2 * k]
+    ay = x[2 * NQ + 2 * k + 1]
+    kt = p[P_K_GROUND_T]
+    ct = p[P_C_GROUND_T]
+    F[0] = -kt * (pos[0] - q1 - ax) - ct * vel[0]
+    F[1] = -kt * (pos[1] - q2 - ay) - ct * vel[1]
+    cn = p[P_C_GROUND] if mode == 1 else p[P_C_GROUND_REBOUND]
+    F[2] = -p[P_K_GROUND] * pos[2] - cn * vel[2]
+
+
+@numba.njit(cache=True)
+def knee_torque(mode, angle, rate, p):
+    """One-sided knee spring-damper (thesis eq. 3.44), active in hyperextension."""
+    if mode == 0:
+        return 0.0
+    c = p[P_C_KNEE] if mode == 1 else p[P_C_KNEE_REBOUND]
+    return p[P_K_KNEE] * angle + c * rate
+
+
+@numba.njit(cache=True)
+def inputs(x, s, p, qd, fr, w):
+    """The load inputs w of the equations: ground resultants, knee and hip torques."""
+    q1 = x[IQ1]
+    q2 = x[IQ2] if IQ2 >= 0 else 0.0
+    m = (x.size - 2 * NQ) // 4
+    pos = np.empty(3)
+    vel = np.empty(3)
+    rc = np.empty(3)
+    F = np.empty(3)
+    w[:] = 0.0
+    for side in range(2):
+        for j in range(m):
+            k = side * m + j
+            point_state(fr, side, p, k, pos, vel, rc)
+            contact_force(x, s, p, q1, q2, k, pos, vel, F)
+            b = 6 * side
+            w[b] += F[0]
+            w[b + 1] += F[1]
+            w[b + 2] += F[2]
+            w[b + 3] += rc[1] * F[2] - rc[2] * F[1]
+            w[b + 4] += rc[2] * F[0] - rc[0] * F[2]
+            w[b + 5] += rc[0] * F[1] - rc[1] * F[0]
+    npt = 2 * m
+    w[12] = knee_torque(s[npt], x[IQ8], qd[IQ8], p)
+    w[13] = knee_torque(s[npt + 1], x[IQ10], qd[IQ10], p)
+    w[14] = p[P_C_HIP] * (qd[IQ7] - qd[IQ6])
+    w[15] = p[P_C_HIP] * (qd[IQ9] - qd[IQ6])
+
+
+# ---- the hybrid-system kernels ---------------------------------------------------------------
+
+@K.rhs_kernel
+def rhs(x, s, p, out):
+    q = x[:NQ]
+    u = x[NQ:2 * NQ]
+    qd = np.empty(NQ)
+    kinematics(q, u, p, qd)
+    fr = np.empty(36)
+    shank_frames(q, u, p, fr)
+    w = np.empty(16)
+    inputs(x, s, p, qd, fr, w)
+    M = np.empty((NQ, NQ))
+    f = np.empty(NQ)
+    mass_forcing(q, u, p, w, M, f)
+    ud = np.empty(NQ)
+    solve_spd(M, f, ud)
+    out[:NQ] = qd
+    out[NQ:2 * NQ] = ud
+    v1 = qd[IQ1]
+    v2 = qd[IQ2] if IQ2 >= 0 else 0.0
+    for i in range(2 * NQ, x.size, 2):
+        out[i] = -v1
+        out[i + 1] = -v2
+
+
+@K.events_kernel
+def events(x, s, p, out):
+    q = x[:NQ]
+    u = x[NQ:2 * NQ]
+    qd = np.empty(NQ)
+    kinematics(q, u, p, qd)
+    fr = np.empty(36)
+    shank_frames(q, u, p, fr)
+    m = (x.size - 2 * NQ) // 4
+    npt = 2 * m
+    pos = np.empty(3)
+    vel = np.empty(3)
+    rc = np.empty(3)
+    nan = np.nan
+    for side in range(2):
+        for j in range(m):
+            k = side * m + j
+            point_state(fr, side, p, k, pos, vel, rc)
+            mode = s[k]
+            e = EV_PER_POINT * k
+            out[e] = pos[2] if mode == 0 else nan        # touchdown
+            out[e + 1] = vel[2] if mode == 1 else nan    # rebound
+            out[e + 2] = vel[2] if mode == 2 else nan    # recompress
+            out[e + 3] = pos[2] if mode != 0 else nan    # liftoff
+    e0 = EV_PER_POINT * npt
+    split = p[P_C_KNEE_REBOUND] != p[P_C_KNEE]            # else rebound = compression mode
+    for side in range(2):
+        ia = IQ8 if side == 0 else IQ10
+        mode = s[npt + side]
+        e = e0 + EV_PER_KNEE * side
+        out[e] = x[ia] if mode == 0 else nan              # lock
+        out[e + 1] = qd[ia] if mode == 1 and split else nan   # rebound
+        out[e + 2] = qd[ia] if mode == 2 and split else nan   # recompress
+        out[e + 3] = x[ia] if mode != 0 else nan          # release
+    e = e0 + 2 * EV_PER_KNEE
+    out[e] = x[IQ9] - x[IQ7]                              # left_swing
+    out[e + 1] = x[IQ7] - x[IQ9]                          # right_swing
+    out[e + 2] = x[IQ3] - p[P_FALL_HEIGHT]                # fall
+
+
+@K.reset_kernel
+def reset(i, x, s, p, xo, so):
+    xo[:] = x
+    so[:] = s
+    m = (x.size - 2 * NQ) // 4
+    npt = 2 * m
+    if i < EV_PER_POINT * npt:
+        k = i // EV_PER_POINT
+        kind = i % EV_PER_POINT
+        if kind == 0:                                     # touchdown: anchor here
+            q = x[:NQ]
+            u = x[NQ:2 * NQ]
+            fr = np.empty(36)
+            shank_frames(q, u, p, fr)
+            pos = np.empty(3)
+            vel = np.empty(3)
+            rc = np.empty(3)
+            point_state(fr, k // m, p, k, pos, vel, rc)
+            xo[2 * NQ + 2 * k] = pos[0] - x[IQ1]
+            xo[2 * NQ + 2 * k + 1] = pos[1] - (x[IQ2] if IQ2 >= 0 else 0.0)
+            so[k] = 1
+        elif kind == 1:
+            so[k] = 2
+        elif kind == 2:
+            so[k] = 1
+        else:
+            so[k] = 0
+        return
+    j = i - EV_PER_POINT * npt
+    if j < 2 * EV_PER_KNEE:
+        side = j // EV_PER_KNEE
+        kind = j % EV_PER_KNEE
+        so[npt + side] = (1, 2, 1, 0)[kind]
