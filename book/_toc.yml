@@ -5,6 +5,7 @@ parts:
   - caption: Methods
     chapters:
       - file: methods
+      - file: walkers
   - caption: The papers
     chapters:
       - file: notebooks/01-2d-3d-transitions

@@ -25,7 +25,7 @@ def test_catalogue_ids_are_unique_and_complete():
     notebooks = {c["notebook"] for c in catalogue()}
     assert notebooks == {"01-2d-3d-transitions", "02-normal-forms", "03-quasiperiodic-grazing",
                          "04-discontinuity-control", "05-gait-control",
-                         "06-musculoskeletal-model", "methods"}
+                         "06-musculoskeletal-model", "methods", "walkers"}
 
 
 @pytest.mark.parametrize("checks, status", [

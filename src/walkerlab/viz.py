@@ -11,7 +11,8 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["plot_branch", "plot_multipliers", "plot_unit_circle", "BIFURCATION_STYLE"]
+__all__ = ["plot_branch", "plot_multipliers", "plot_unit_circle", "BIFURCATION_STYLE",
+           "draw_walker", "animate_walker", "animation_html", "plot_ground_reactions"]
 
 #: marker and short label of each bifurcation kind
 BIFURCATION_STYLE = {
@@ -119,4 +120,164 @@ def plot_unit_circle(multipliers, ax=None, **style):
     ax.set_aspect("equal")
     ax.set_xlabel("Re μ")
     ax.set_ylabel("Im μ")
+    return ax
+
+
+# ---- walkers ---------------------------------------------------------------------------------
+
+_LEG_COLOURS = {"L": "C0", "R": "C3"}
+
+
+def _view(point, view):
+    """Project an N-frame point: 'side' -> (n1, n3), 'front' -> (n2, n3), 'top' -> (n1, n2)."""
+    i, j = {"side": (0, 2), "front": (1, 2), "top": (0, 1)}[view]
+    return point[i], point[j]
+
+
+def draw_walker(walker, x, ax=None, *, p=None, view: str = "side", alpha: float = 1.0,
+                ground: bool = True):
+    """Stick figure of a walker (thighs, shanks, feet, torso) in a projection.
+
+    Parameters
+    ----------
+    walker : walkerlab.models.walker.WalkerSystem
+    x : array-like
+        A state of the walker.
+    ax : Axes, optional
+    p : optional
+        Parameters (for the geometry).
+    view : {"side", "front", "top"}
+        Projection onto (n1, n3), (n2, n3) or (n1, n2): the ground is n3 = 0 and the
+        slope runs down along n1.
+    alpha : float
+        Opacity (for overlays of several instants).
+    ground : bool
+        Draw the ground line (side and front views).
+
+    Returns
+    -------
+    list of matplotlib artists
+    """
+    ax = _axes(ax)
+    sk = walker.skeleton(x, p)
+    artists = []
+    hc = sk["hip_centre"]
+    for side in "LR":
+        col = _LEG_COLOURS[side]
+        chain = [sk["hip_" + side], sk["knee_" + side]]
+        feet = sk["feet_" + side]
+        knee = _view(sk["knee_" + side], view)
+        hip = _view(chain[0], view)
+        artists += ax.plot([hip[0], knee[0]], [hip[1], knee[1]], "-", color=col, lw=3,
+                           alpha=alpha, solid_capstyle="round")
+        for f in feet:
+            fp = _view(f, view)
+            artists += ax.plot([knee[0], fp[0]], [knee[1], fp[1]], "-", color=col, lw=2,
+                               alpha=alpha)
+            artists += ax.plot([fp[0]], [fp[1]], "o", color=col, ms=3, alpha=alpha)
+    hl, hr = _view(sk["hip_L"], view), _view(sk["hip_R"], view)
+    artists += ax.plot([hl[0], hr[0]], [hl[1], hr[1]], "k-", lw=3, alpha=alpha)
+    c = _view(hc, view)
+    artists += ax.plot([c[0]], [c[1]], "ko", ms=7, alpha=alpha)
+    if ground and view != "top":
+        ax.axhline(0.0, color="0.4", lw=1)
+    ax.set_aspect("equal")
+    return artists
+
+
+def animate_walker(walker, trajectory, *, p=None, fps: int = 25, view: str = "side",
+                   follow: bool = True, window: float = 1.2, max_frames: int = 200):
+    """Animation of a trajectory as a stick figure (embed with ``anim.to_jshtml()``).
+
+    Parameters
+    ----------
+    walker : WalkerSystem
+    trajectory : walkerlab.Trajectory
+        Saved with ``save_steps=True`` (the frames are interpolated between step points).
+    p : optional
+        Parameters.
+    fps : int
+        Frames per second of simulated time.
+    view : {"side", "front"}
+    follow : bool
+        Keep the hip centre in the middle of the frame.
+    window : float
+        Width of the frame (m).
+    max_frames : int
+        Upper bound on the number of frames (keeps the embedded file small).
+
+    Returns
+    -------
+    matplotlib.animation.FuncAnimation
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    t = trajectory.steps_t
+    n_frames = int(min(max_frames, max(2, (t[-1] - t[0]) * fps)))
+    times = np.linspace(t[0], t[-1], n_frames)
+    idx = np.clip(np.searchsorted(t, times), 0, len(t) - 1)
+    fig, ax = plt.subplots(figsize=(5, 4))
+    plt.close(fig)
+    i_h = 0 if view == "side" else 1
+
+    def frame(k):
+        ax.cla()
+        x = trajectory.steps_x[idx[k]]
+        draw_walker(walker, x, ax, p=p, view=view)
+        centre = walker.skeleton(x, p)["hip_centre"][i_h] if follow else 0.0
+        ax.set_xlim(centre - window / 2, centre + window / 2)
+        ax.set_ylim(-0.05, 1.0)
+        ax.set_title(f"t = {times[k]:.2f} s")
+        return []
+
+    return FuncAnimation(fig, frame, frames=n_frames, interval=1000 / fps)
+
+
+_ICONS = {"fa fa-minus": "&minus;", "fa fa-fast-backward": "&#9198;",
+          "fa fa-step-backward": "&#9664;&#10073;", "fa fa-play fa-flip-horizontal": "&#9664;",
+          "fa fa-pause": "&#10073;&#10073;", "fa fa-play": "&#9654;",
+          "fa fa-step-forward": "&#10073;&#9654;", "fa fa-fast-forward": "&#9197;",
+          "fa fa-plus": "+"}
+
+
+def animation_html(anim) -> str:
+    """HTML of an animation that works offline: matplotlib's ``to_jshtml`` with its
+    Font Awesome stylesheet (fetched from a CDN) removed and the button icons replaced by
+    Unicode symbols."""
+    import re
+
+    html = anim.to_jshtml()
+    html = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]*"\s*/?>', "", html)
+    for cls, symbol in _ICONS.items():
+        html = html.replace(f'<i class="{cls}"></i>', symbol)
+    return html
+
+
+def plot_ground_reactions(walker, trajectory, ax=None, *, p=None, component: int = 2,
+                          body_weight: bool = True):
+    """Ground reaction force of each foot over a trajectory (sum over its points).
+
+    Parameters
+    ----------
+    component : int
+        0 fore-aft (n1), 1 lateral (n2), 2 normal (n3).
+    body_weight : bool
+        Divide by the walker's weight m g.
+    """
+    ax = _axes(ax)
+    pv = walker.parameter_vector(p)
+    m = walker.points_per_foot
+    F = np.array([walker.ground_reactions(x, s, pv) for x, s in
+                  zip(trajectory.steps_x, trajectory.steps_s)])
+    mass = sum(pv[walker.parameter_index(k)] * c for k, c in
+               (("m_torso", 1), ("m_thigh", 2), ("m_shank", 2)))
+    scale = mass * pv[walker.parameter_index("g")] if body_weight else 1.0
+    for si, side in enumerate("LR"):
+        ax.plot(trajectory.steps_t, F[:, si * m:(si + 1) * m, component].sum(axis=1) / scale,
+                color=_LEG_COLOURS[side], label=f"{side} foot")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(("fore-aft", "lateral", "normal")[component] + " force"
+                  + (" / body weight" if body_weight else " (N)"))
+    ax.legend()
     return ax

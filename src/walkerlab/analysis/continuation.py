@@ -395,8 +395,10 @@ def _detect(prob, branch, k, step, detect, locate, tol, max_iter):
         branch.bifurcations.append(Bifurcation(kind, located, k, detail))
 
 
-def _locate(prob, a, step, name, fa, fb, tol, max_iter, iterations: int = 30):
-    """Illinois iteration on the arclength σ ∈ (0, step) for a zero of test ``name``."""
+def _locate(prob, a, step, name, fa, fb, tol, max_iter, iterations: int = 20,
+            rel_tol: float = 1e-7):
+    """Illinois iteration on the arclength σ ∈ (0, step) for a zero of test ``name``, to
+    ``rel_tol`` of the step."""
     lo, hi, flo, fhi = 0.0, step, fa, fb
     best = None
     side = 0
@@ -410,7 +412,7 @@ def _locate(prob, a, step, name, fa, fb, tol, max_iter, iterations: int = 30):
             break
         best = prob.point(u, ev, J, a.tangent)
         f = best.tests[name]
-        if f == 0.0 or hi - lo < 1e-9 * step:
+        if f == 0.0 or hi - lo < rel_tol * step:
             break
         if np.sign(f) == np.sign(flo):
             lo, flo = sigma, f

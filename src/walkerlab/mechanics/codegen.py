@@ -151,5 +151,6 @@ def load_cached_module(stem: str, key: str, build: Callable[[], str]) -> tuple[o
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(source)
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     return _import(path, name), seconds, cached

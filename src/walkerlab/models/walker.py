@@ -5,14 +5,12 @@ and one set of hybrid kernels (``walker_kernels_template.py``). The variants dif
 coordinates are held fixed and by parameters — hip width, the number and position of the
 foot contact points — never by copies of the equations:
 
-====================  ==========================================  ====  =====================
-factory               constraint                                  DOF   foot points per foot
-====================  ==========================================  ====  =====================
-``walker_2d``         nominal plane: q2 = q4 = q5 = 0               7    1
-``planar_walker``     no roll (q4 = 0), heading q5 = ``heading``     8    2 (wide)
-``extended_2d_walker`` none; zero hip width, symmetric feet        10    2 (inner, outer toe)
-``walker_3d``         none; hip width > 0                          10    2 (toe line) or 4 (heels)
-====================  ==========================================  ====  =====================
+- ``walker_2d``: the nominal plane, ``q2 = q4 = q5 = 0`` (7 DOF), one point per foot;
+- ``planar_walker``: no roll, ``q4 = 0``, heading ``q5`` held at the parameter ``heading``
+  (8 DOF), two points far apart per foot;
+- ``extended_2d_walker``: all 10 DOF, zero hip width, two symmetric points per foot (inner
+  and outer toe);
+- ``walker_3d``: all 10 DOF, hip width > 0, a toe line (two points per foot) or heels (four).
 
 Forces (thesis 3.3.4): gravity; per foot point a ground spring-damper (eq. 3.38) — normal
 spring with the damping dropped while rebounding, tangential spring to the touchdown anchor
@@ -78,14 +76,14 @@ PARAMETERS = (
     Parameter("c_knee_rebound", 20.0, "N m s/rad",
               "chosen here: App. C carries a separate knee rebound damping without a value; "
               "equal to c_knee as in eq. 3.44 and the probe", "knee stop damping while opening"),
-    Parameter("k_ground", 1e5, "N/m", _PROBE, "ground normal stiffness"),
-    Parameter("c_ground", 500.0, "N s/m", _T, "ground normal damping (compression)"),
+    Parameter("k_ground", 1e5, "N/m", _PROBE, "ground normal stiffness per foot (shared by its points)"),
+    Parameter("c_ground", 500.0, "N s/m", _T, "ground normal damping per foot (compression)"),
     Parameter("c_ground_rebound", 0.0, "N s/m", "thesis eq. 3.38 (no damping in rebound)",
               "ground normal damping while rebounding"),
     Parameter("k_ground_t", 1e5, "N/m", "chosen here: equal to the normal stiffness (probe)",
-              "ground tangential stiffness (to the touchdown anchor)"),
+              "ground tangential stiffness per foot (to the touchdown anchors)"),
     Parameter("c_ground_t", 500.0, "N s/m", "chosen here: equal to the normal damping (probe)",
-              "ground tangential damping"),
+              "ground tangential damping per foot"),
     Parameter("fall_height", 0.45, "m", "chosen here: well below any gait's hip height",
               "hip height below which the walker has fallen (an event)"),
 )
@@ -181,6 +179,7 @@ class WalkerSystem(HybridSystem):
     points_per_foot: int = 1
     free: tuple = ()
     equations: object = None
+    kernels: object = None
 
     @property
     def nq(self) -> int:
@@ -239,6 +238,25 @@ class WalkerSystem(HybridSystem):
             i = self.q_index(k)
             s[2 * m + side] = 0 if x[i] > 0 else (2 if split and qd[i] > 0 else 1)
         return s
+
+    def ground_reactions(self, x, s, p=None) -> np.ndarray:
+        """Ground reaction force on every foot point (N components, N), shape (2m, 3):
+        left foot's points first (the force law of the model kernels, thesis eq. 3.38)."""
+        x = np.ascontiguousarray(x, dtype=float)
+        s = np.ascontiguousarray(s, dtype=np.int64)
+        pv = self.parameter_vector(p)
+        nq, m = self.nq, self.points_per_foot
+        fr = np.empty(36)
+        self.equations.shank_frames(x[:nq].copy(), x[nq:2 * nq].copy(), pv, fr)
+        q1 = x[self.q_index(1)]
+        q2 = x[self.q_index(2)] if 2 in self.free else 0.0
+        pos, vel, rc, F = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+        out = np.empty((2 * m, 3))
+        for k in range(2 * m):
+            self.kernels.point_state(fr, k // m, pv, k, pos, vel, rc)
+            self.kernels.contact_force(x, s, pv, q1, q2, k, m, pos, vel, F)
+            out[k] = F
+        return out
 
     def section_coordinates(self) -> list[int]:
         """State indices that are coordinates of a Poincaré map of the walker: all but the
@@ -359,7 +377,8 @@ def walker_from_parameters(variant: str, feet: dict, name: str, description: str
     return WalkerSystem(
         name=name, states=states, parameters=params, events=_events(m), rhs=kern.rhs,
         events_kernel=kern.events, reset=kern.reset, discrete=discrete,
-        description=description, variant=variant, points_per_foot=m, free=free, equations=eqs)
+        description=description, variant=variant, points_per_foot=m, free=free, equations=eqs,
+        kernels=kern)
 
 
 def walker_2d(**parameters) -> WalkerSystem:
@@ -379,11 +398,24 @@ def planar_walker(foot_half_width: float = 0.5, **parameters) -> WalkerSystem:
                                   **parameters)
 
 
+def _toe_line_feet(foot_half_width: float, heels: bool = False, heel_x: float = -0.02):
+    """Mirror-symmetric feet: per side the outer toe, the inner toe (and the two heels);
+    point j of the right foot is the mirror image of point j of the left foot."""
+    feet = {}
+    for side, out in (("L", 1.0), ("R", -1.0)):        # the outer points lie away from the body
+        pts = [(_TOE[0], out * foot_half_width, _TOE[1]),
+               (_TOE[0], -out * foot_half_width, _TOE[1])]
+        if heels:
+            pts += [(heel_x, out * foot_half_width, _TOE[1]),
+                    (heel_x, -out * foot_half_width, _TOE[1])]
+        feet[side] = pts
+    return feet
+
+
 def extended_2d_walker(foot_half_width: float = 0.1, **parameters) -> WalkerSystem:
     """The extended 2D walker: zero hip width, finite symmetric feet (two points per foot),
     all 10 DOF free; it contains every motion of the 2D walker."""
-    pts = [(_TOE[0], foot_half_width, _TOE[1]), (_TOE[0], -foot_half_width, _TOE[1])]
-    return walker_from_parameters("3d", {"L": pts, "R": pts}, "extended_2d_walker",
+    return walker_from_parameters("3d", _toe_line_feet(foot_half_width), "extended_2d_walker",
                                   "zero hip width, symmetric feet, free in space",
                                   **{"hip_half_width": 0.0, **parameters})
 
@@ -402,15 +434,7 @@ def walker_3d(hip_half_width: float = 0.08, foot_half_width: float = 0.05, heels
     heels : bool
         Add two heel points per foot at ``heel_x`` (fore-aft from the knee, m; chosen).
     """
-    def foot(side):
-        out = +1.0 if side == "L" else -1.0          # the outer toe lies away from the body
-        pts = [(_TOE[0], out * foot_half_width, _TOE[1]), (_TOE[0], -out * foot_half_width,
-                                                           _TOE[1])]
-        if heels:
-            pts += [(heel_x, out * foot_half_width, _TOE[1]),
-                    (heel_x, -out * foot_half_width, _TOE[1])]
-        return pts
-    return walker_from_parameters("3d", {"L": foot("L"), "R": foot("R")},
+    return walker_from_parameters("3d", _toe_line_feet(foot_half_width, heels, heel_x),
                                   "walker_3d_heels" if heels else "walker_3d_toe_line",
                                   "3D walker with " + ("heels" if heels else "a toe line"),
                                   **{"hip_half_width": hip_half_width, **parameters})

@@ -81,8 +81,10 @@ def point_state(fr, side, p, k, pos, vel, rc):
 
 
 @numba.njit(cache=True)
-def contact_force(x, s, p, q1, q2, k, pos, vel, F):
-    """Ground reaction on foot point k (thesis eq. 3.38), zero in the air."""
+def contact_force(x, s, p, q1, q2, k, m, pos, vel, F):
+    """Ground reaction on foot point k (thesis eq. 3.38), zero in the air. The ground
+    constants are per foot, shared equally by its m points (so feet with one or several
+    points carry the same in-plane stiffness)."""
     mode = s[k]
     if mode == 0:
         F[0] = 0.0
@@ -91,12 +93,12 @@ def contact_force(x, s, p, q1, q2, k, pos, vel, F):
         return
     ax = x[2 * NQ + 2 * k]
     ay = x[2 * NQ + 2 * k + 1]
-    kt = p[P_K_GROUND_T]
-    ct = p[P_C_GROUND_T]
+    kt = p[P_K_GROUND_T] / m
+    ct = p[P_C_GROUND_T] / m
     F[0] = -kt * (pos[0] - q1 - ax) - ct * vel[0]
     F[1] = -kt * (pos[1] - q2 - ay) - ct * vel[1]
-    cn = p[P_C_GROUND] if mode == 1 else p[P_C_GROUND_REBOUND]
-    F[2] = -p[P_K_GROUND] * pos[2] - cn * vel[2]
+    cn = (p[P_C_GROUND] if mode == 1 else p[P_C_GROUND_REBOUND]) / m
+    F[2] = -(p[P_K_GROUND] / m) * pos[2] - cn * vel[2]
 
 
 @numba.njit(cache=True)
@@ -123,7 +125,7 @@ def inputs(x, s, p, qd, fr, w):
         for j in range(m):
             k = side * m + j
             point_state(fr, side, p, k, pos, vel, rc)
-            contact_force(x, s, p, q1, q2, k, pos, vel, F)
+            contact_force(x, s, p, q1, q2, k, m, pos, vel, F)
             b = 6 * side
             w[b] += F[0]
             w[b + 1] += F[1]

@@ -1,0 +1,199 @@
+"""Gaits of the walkers: section maps, settling by simulation, and stored reference gaits.
+
+A gait is a periodic orbit of a walker's stride map. Two maps are used (both start just
+after ``left_swing``, the instant the left foot passes the right going forward):
+
+* the *stride map* returns to ``left_swing``: its fixed points are all period-1 gaits;
+* the *half map* ends at ``right_swing`` and mirrors left and right: its fixed points are
+  the *symmetric* gaits, and its multipliers are the square roots of the stride map's. A
+  half-map multiplier −1 is a symmetry-breaking pitchfork of the stride map (the birth of
+  limping gaits).
+
+How the reference gaits were found (the procedure the tests repeat): a stable gait is
+reached by simulating from a designed initial condition (the touchdown state of an
+independent probe of the planar model, or a neighbouring gait) until it settles, then
+refined by Newton shooting on the section map; other gaits follow by continuation from a
+simpler or more constrained walker, as Adolfsson et al. did.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .analysis.orbits import PeriodicOrbit, find_periodic_orbit
+from .analysis.poincare import PoincareMap
+from .errors import ModelError, SectionError
+from .hybrid.integrate import integrate
+from .models import walker as walker_models
+
+__all__ = ["stride_map", "settle", "GaitRecord", "save_gait", "load_gait", "DATA_DIR",
+           "FACTORIES", "gait_symmetry_error"]
+
+#: default integration tolerances for walker maps
+WALKER_TOLERANCES = {"rtol": 1e-9, "atol": 1e-11}
+
+#: model factories that stored gaits may name
+FACTORIES = {
+    "walker_2d": walker_models.walker_2d,
+    "planar_walker": walker_models.planar_walker,
+    "extended_2d_walker": walker_models.extended_2d_walker,
+    "walker_3d": walker_models.walker_3d,
+}
+
+DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "gaits"
+
+
+def stride_map(walker, *, symmetric: bool = False, reference=None, p=None,
+               t_max: float = 4.0, integrator: dict | None = None) -> PoincareMap:
+    """The walker's stride map (``symmetric=False``) or symmetry-reduced half map.
+
+    Parameters
+    ----------
+    walker : WalkerSystem
+    symmetric : bool
+        The half map with the left-right mirror (fixed points: symmetric gaits).
+    reference : array-like, optional
+        Full state supplying the cyclic coordinates (default zeros).
+    p : mapping, optional
+        Parameters of the map.
+    t_max : float
+        Longest allowed stride (s).
+    integrator : dict, optional
+        Integrator options (default :data:`WALKER_TOLERANCES`).
+    """
+    opts = dict(WALKER_TOLERANCES, **(integrator or {}))
+    kw = dict(s0=walker.consistent_discrete, free=walker.section_coordinates(),
+              reference=reference, p=p, t_max=t_max, integrator=opts)
+    if symmetric:
+        return PoincareMap(walker, "left_swing", arrival="right_swing",
+                           transform=(walker.mirror_matrix(), walker.mirror_discrete),
+                           t_max=t_max / 2, **{k: v for k, v in kw.items() if k != "t_max"})
+    return PoincareMap(walker, "left_swing", **kw)
+
+
+def settle(walker, x0, *, s0=None, p=None, strides: int = 20, t_max_stride: float = 4.0,
+           integrator: dict | None = None):
+    """Simulate ``strides`` strides from ``x0`` and return the state just after the last
+    ``left_swing`` (for a stable gait: a point near it).
+
+    Returns
+    -------
+    (ndarray, ndarray, Trajectory)
+        Continuous state, discrete state, and the trajectory.
+
+    Raises
+    ------
+    SectionError
+        If the walker falls (the ``fall`` event) or stops walking.
+    """
+    opts = dict(WALKER_TOLERANCES, save_steps=False, **(integrator or {}))
+    s0 = walker.consistent_discrete(x0, p) if s0 is None else s0
+    tr = integrate(walker, x0, strides * t_max_stride, s0=s0, p=p,
+                   terminal={"left_swing": strides, "fall": 1}, raise_on_failure=False, **opts)
+    if tr.occurrences["fall"] or tr.occurrences["left_swing"] < strides:
+        raise SectionError(f"the walker did not complete {strides} strides (it fell after "
+                           f"{tr.occurrences['left_swing']}); start nearer a gait", tr)
+    return tr.x, tr.s, tr
+
+
+def gait_symmetry_error(walker, orbit: PeriodicOrbit) -> float:
+    """How far a stride-map orbit is from being symmetric: the distance between its state at
+    ``left_swing`` and the mirror image of its state at ``right_swing`` (0 for symmetric)."""
+    traj = orbit.trajectory
+    idx = traj.events.of("right_swing")
+    if not idx.size:
+        raise ModelError("the orbit's stride has no right_swing event")
+    mirrored = walker.mirror_matrix() @ traj.events.x_after[idx[0]]
+    free = walker.section_coordinates()
+    return float(np.max(np.abs(mirrored[free] - orbit.map.full_state(orbit.z)[free])))
+
+
+@dataclass
+class GaitRecord:
+    """A stored gait: enough to rebuild its walker and re-find it.
+
+    Attributes
+    ----------
+    name, factory : str
+        Record name; model factory (a key of :data:`FACTORIES`).
+    factory_args : dict
+        Keyword arguments of the factory (e.g. foot width).
+    parameters : dict
+        Parameter values that differ from the model's defaults.
+    symmetric : bool
+        Whether the record is a fixed point of the half map (else of the stride map).
+    x : list
+        Full state just after ``left_swing``.
+    period : float
+        Stride period (s) (for a half-map record: the half period).
+    multipliers : list of [re, im]
+        Multipliers of the record's map, by decreasing modulus.
+    notes : str
+        How it was found.
+    """
+
+    name: str
+    factory: str
+    factory_args: dict
+    parameters: dict
+    symmetric: bool
+    x: list
+    period: float
+    multipliers: list
+    notes: str = ""
+    extra: dict = field(default_factory=dict)
+
+    def walker(self):
+        """Build the record's walker."""
+        return FACTORIES[self.factory](**self.factory_args, **self.parameters)
+
+    def map(self, walker=None, **options) -> PoincareMap:
+        """The record's section map (half map when ``symmetric``)."""
+        walker = walker or self.walker()
+        return stride_map(walker, symmetric=self.symmetric, reference=np.array(self.x),
+                          **options)
+
+    def refind(self, walker=None, **newton) -> PeriodicOrbit:
+        """Re-find the gait by Newton shooting from the stored state."""
+        fmap = self.map(walker)
+        return find_periodic_orbit(fmap, np.array(self.x)[fmap.free], **newton)
+
+    @property
+    def multipliers_complex(self) -> np.ndarray:
+        return np.array([complex(a, b) for a, b in self.multipliers])
+
+    @classmethod
+    def from_orbit(cls, name, factory, factory_args, parameters, orbit: PeriodicOrbit,
+                   notes="", **extra) -> "GaitRecord":
+        return cls(name, factory, dict(factory_args), dict(parameters),
+                   orbit.map.transform is not None, orbit.map.full_state(orbit.z).tolist(),
+                   float(orbit.time), [[float(m.real), float(m.imag)] for m in orbit.multipliers],
+                   notes, extra)
+
+
+def save_gait(record: GaitRecord, folder: str | os.PathLike | None = None) -> Path:
+    """Write ``<folder>/<name>.json`` atomically (default ``data/gaits``)."""
+    folder = Path(folder) if folder is not None else DATA_DIR
+    folder.mkdir(parents=True, exist_ok=True)
+    target = folder / f"{record.name}.json"
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{record.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        json.dump(asdict(record), fh, indent=1)
+    os.replace(tmp, target)
+    return target
+
+
+def load_gait(name: str, folder: str | os.PathLike | None = None) -> GaitRecord:
+    """Read a stored gait by name (``data/gaits/<name>.json``)."""
+    folder = Path(folder) if folder is not None else DATA_DIR
+    path = folder / f"{name}.json"
+    if not path.is_file():
+        known = sorted(p.stem for p in folder.glob("*.json"))
+        raise ModelError(f"no stored gait {name!r} in {folder}; stored: {', '.join(known)}")
+    return GaitRecord(**json.loads(path.read_text("utf-8")))

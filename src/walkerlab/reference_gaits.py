@@ -1,0 +1,155 @@
+"""The reference gaits stored in ``data/gaits/``, and the procedures that find them.
+
+Recompute them all with::
+
+    .venv/bin/python -m walkerlab.reference_gaits            # writes data/gaits/*.json
+
+The tests re-find every stored gait by Newton shooting from its stored state, and recompute
+the 2D symmetric gait from its designed initial condition.
+
+Procedures
+----------
+* ``2d_symmetric``: the 2D walker at slope 0.06 from the designed initial condition
+  :func:`designed_touchdown_state` (the left-touchdown state of an independent probe of
+  the planar model with the same geometry, masses, dampers and stiffnesses), settled for
+  three strides, refined on the half map.
+* ``2d_limping``: the 2D walker with a softer knee (800 N·m/rad) at slope 0.048, where the
+  symmetric gait is unstable and the limping gait stable: from the symmetric gait with a
+  small asymmetric perturbation, settled for 60 strides, refined on the stride map.
+* ``extended2d_symmetric``: the extended 2D walker (foot half-width 0.2 m) on the 2D gait,
+  which it contains: the 2D state embedded (lateral coordinates zero), refined on its half
+  map; its extra multipliers are the lateral and heading modes.
+* ``3d_toe_line``: the 3D walker with a toe line, by continuation in the hip half-width
+  from the extended 2D walker's gait (hip width 0) to 0.05 m (chosen: the branch reaches it
+  smoothly; near 0.062 m it meets a nonsmooth point where the continuation stalls).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from .analysis.continuation import continuation
+from .analysis.orbits import find_periodic_orbit
+from .gaits import GaitRecord, save_gait, settle, stride_map
+from .models.walker import extended_2d_walker, walker_2d, walker_3d
+
+__all__ = ["designed_touchdown_state", "embed_2d_state", "symmetric_2d", "limping_2d",
+           "extended2d_symmetric", "toe_line_3d", "compute_all"]
+
+# the probe's left-touchdown state of its symmetric gait at slope 0.06 (gait_probe.md), in its
+# own convention: angles positive forward, knee flexion positive, x down-slope, z normal
+_PROBE_Q = {1: 0.0, 3: 0.81733316, 6: 0.0, 7: 0.068855645, 8: -2.7077442e-05, 9: -0.41971079,
+            10: -6.2939716e-04}
+_PROBE_U = {1: 1.0657236, 3: -0.26246046, 6: -6.4278217e-03, 7: -1.1806250, 8: 6.2200955e-05,
+            9: -1.3032143, 10: 7.8815172e-04}
+_PROBE_ANCHOR_R = -0.2022414
+
+
+def designed_touchdown_state(walker):
+    """A designed initial condition of the 2D walker: left-foot touchdown of a symmetric
+    gait at slope 0.06 (from an independent probe), converted to walkerlab's conventions
+    (hip and torso angles change sign: here positive angles swing the foot backwards), with
+    the hip raised 0.1 µm so that the touchdown is an event of the run."""
+    flip = {6, 7, 9}
+    q = {k: (-v if k in flip else v) for k, v in _PROBE_Q.items()}
+    u = {k: (-v if k in flip else v) for k, v in _PROBE_U.items()}
+    q[3] += 1e-7
+    return walker.make_state(q, u, anchors={("R", 0): (_PROBE_ANCHOR_R, 0.0)})
+
+
+def embed_2d_state(walker2d, x2, walker3d):
+    """A 2D walker state as a state of a 3D walker (lateral coordinates zero; each foot
+    point's lateral anchor at its own lateral position)."""
+    q = {k: x2[walker2d.q_index(k)] for k in walker2d.free}
+    u = {k: x2[walker2d.nq + walker2d.q_index(k)] for k in walker2d.free}
+    sk = walker3d.skeleton(walker3d.make_state(q, u))
+    anchors = {(side, j): (x2[walker2d.anchor_index(side, 0)], sk["feet_" + side][j][1])
+               for side in "LR" for j in range(walker3d.points_per_foot)}
+    return walker3d.make_state(q, u, anchors=anchors)
+
+
+def symmetric_2d(**parameters) -> GaitRecord:
+    """The 2D walker's symmetric gait (default slope 0.06)."""
+    w = walker_2d(**parameters)
+    x, _, _ = settle(w, designed_touchdown_state(w), strides=3)
+    half = stride_map(w, symmetric=True, reference=x)
+    orbit = find_periodic_orbit(half, x[half.free])
+    return GaitRecord.from_orbit("2d_symmetric", "walker_2d", {}, parameters, orbit,
+                                 "designed touchdown state, 3 strides, Newton on the half map")
+
+
+def limping_2d(gamma: float = 0.048, k_knee: float = 800.0) -> GaitRecord:
+    """The 2D walker's limping gait (stable; softer knee)."""
+    params = {"gamma": gamma, "k_knee": k_knee}
+    w = walker_2d(**params)
+    x = designed_touchdown_state(w)
+    x[w.nq + w.q_index(9)] *= 1.05                 # break the left-right symmetry
+    x, _, _ = settle(w, x, strides=60)
+    full = stride_map(w, reference=x)
+    orbit = find_periodic_orbit(full, x[full.free])
+    return GaitRecord.from_orbit("2d_limping", "walker_2d", {}, params, orbit,
+                                 "symmetric state with a 5 % faster right thigh, 60 strides, "
+                                 "Newton on the stride map")
+
+
+def extended2d_symmetric(foot_half_width: float = 0.2) -> GaitRecord:
+    """The extended 2D walker on the 2D gait."""
+    w2 = walker_2d()
+    rec2 = symmetric_2d()
+    w3 = extended_2d_walker(foot_half_width=foot_half_width)
+    x3 = embed_2d_state(w2, np.array(rec2.x), w3)
+    half = stride_map(w3, symmetric=True, reference=x3)
+    orbit = find_periodic_orbit(half, x3[half.free])
+    return GaitRecord.from_orbit("extended2d_symmetric", "extended_2d_walker",
+                                 {"foot_half_width": foot_half_width}, {}, orbit,
+                                 "2D gait embedded (lateral coordinates zero), Newton on the "
+                                 "half map")
+
+
+def toe_line_3d(hip_half_width: float = 0.05, foot_half_width: float = 0.2,
+                progress: bool = True) -> GaitRecord:
+    """The 3D toe-line walker's symmetric gait, by continuation in the hip half-width."""
+    start = extended2d_symmetric(foot_half_width)
+    w = walker_3d(hip_half_width=0.0, foot_half_width=foot_half_width)
+    half = stride_map(w, symmetric=True, reference=np.array(start.x))
+    orbit = find_periodic_orbit(half, np.array(start.x)[half.free])
+    branch = continuation(half, orbit, "hip_half_width", ds=0.005, ds_max=0.02,
+                          bounds=(-1e-9, hip_half_width + 0.002), progress=progress,
+                          max_points=40, detect=(), locate=False)
+    lam = branch.parameter_values
+    k = int(np.argmin(np.abs(lam - hip_half_width)))
+    w_target = walker_3d(hip_half_width=hip_half_width, foot_half_width=foot_half_width)
+    target = stride_map(w_target, symmetric=True,
+                        reference=half.full_state(branch.points[k].z))
+    orbit = find_periodic_orbit(target, branch.points[k].z)
+    return GaitRecord.from_orbit("3d_toe_line", "walker_3d",
+                                 {"hip_half_width": hip_half_width,
+                                  "foot_half_width": foot_half_width}, {}, orbit,
+                                 "continuation in hip_half_width from the extended 2D "
+                                 f"walker's gait ({len(branch)} points), Newton on the half map")
+
+
+def compute_all(folder=None) -> list:
+    """Recompute every reference gait and write it to ``folder`` (default ``data/gaits``)."""
+    paths = []
+    for make in (symmetric_2d, limping_2d, extended2d_symmetric, toe_line_3d):
+        record = make()
+        paths.append(save_gait(record, folder))
+        print(f"{record.name}: period {record.period:.6f} s, |mu|max "
+              f"{abs(record.multipliers_complex[0]):.6f} -> {paths[-1]}", flush=True)
+    return paths
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description="recompute the reference gaits in data/gaits")
+    parser.add_argument("--folder", default=None)
+    args = parser.parse_args(argv)
+    compute_all(args.folder)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

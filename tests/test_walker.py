@@ -1,0 +1,141 @@
+"""The walker family: the Kane's-method equations (against an independent Lagrange
+derivation, energy conservation, the 3D model restricted to the plane), symmetry, the
+reference gaits in data/, and the conformance of the walker's return map."""
+
+import numpy as np
+import pytest
+
+import walkerlab as wl
+from walkerlab.conformance import check_monodromy
+from walkerlab.gaits import GaitRecord, load_gait, stride_map
+from walkerlab.mechanics.walker_lagrange import compare_with_kane
+from walkerlab.models.walker import (extended_2d_walker, walker_2d, walker_3d,
+                                     walker_from_parameters)
+from walkerlab.reference_gaits import designed_touchdown_state, embed_2d_state, symmetric_2d
+
+CONSERVATIVE = dict(c_hip=0.0, c_knee=0.0, c_knee_rebound=0.0, c_ground=0.0, c_ground_t=0.0,
+                    k_ground_t=0.0)
+
+
+@pytest.fixture(scope="module")
+def w2():
+    return walker_2d()
+
+
+def total_energy(walker, x, s, p=None):
+    """Kinetic + gravitational + normal-spring + knee-spring energy."""
+    pv = walker.parameter_vector(p)
+    ke, pe = walker.energies(x, pv)
+    sk = walker.skeleton(x, pv)
+    m = walker.points_per_foot
+    k_pt = pv[walker.parameter_index("k_ground")] / m
+    springs = 0.0
+    for si, side in enumerate("LR"):
+        for j in range(m):
+            if s[si * m + j] != 0:
+                springs += 0.5 * k_pt * sk["feet_" + side][j][2] ** 2
+        knee = x[walker.q_index(8 if side == "L" else 10)]
+        if s[2 * m + si] != 0:
+            springs += 0.5 * pv[walker.parameter_index("k_knee")] * knee ** 2
+    return ke + pe + springs
+
+
+def test_kane_equations_equal_an_independent_lagrange_derivation(w2):
+    assert compare_with_kane(w2, samples=5) < 1e-9
+
+
+def test_energy_is_conserved_in_free_flight():
+    w = walker_2d(**CONSERVATIVE, k_knee=0.0)
+    x = w.make_state({3: 2.0, 7: 0.3, 8: 0.4, 9: -0.2, 10: 0.6},
+                     {1: 0.5, 3: 1.0, 6: 0.3, 7: -1.0, 8: 2.0, 9: 1.5, 10: -1.0})
+    tr = wl.integrate(w, x, 0.5, s0=w.consistent_discrete(x), rtol=1e-11, atol=1e-13)
+    assert not any(n.startswith("touchdown") for n in tr.events.sequence())
+    E = [sum(w.energies(xx)) for xx in tr.steps_x]
+    assert max(E) - min(E) < 1e-8 * abs(E[0])
+
+
+def test_energy_is_conserved_with_springs_and_no_dampers():
+    w = walker_2d(**CONSERVATIVE)
+    x = designed_touchdown_state(w)
+    tr = wl.integrate(w, x, 0.8, s0=w.consistent_discrete(x), rtol=1e-11, atol=1e-13)
+    names = set(tr.events.sequence())
+    assert {"touchdown_L0", "liftoff_R0"} <= names          # through contact changes
+    E = [total_energy(w, xx, ss) for xx, ss in zip(tr.steps_x, tr.steps_s)]
+    assert max(E) - min(E) < 1e-7 * abs(E[0])
+
+
+def test_3d_model_restricted_to_the_plane_equals_the_2d_walker(w2):
+    toe = (0.1482, 0.0, -0.4795)
+    w3 = walker_from_parameters("3d", {"L": [toe], "R": [toe]}, "walker_3d_one_point", "test")
+    x2 = designed_touchdown_state(w2)
+    x3 = embed_2d_state(w2, x2, w3)
+    a = wl.integrate(w2, x2, 1.0, s0=w2.consistent_discrete(x2), rtol=1e-10, atol=1e-12)
+    b = wl.integrate(w3, x3, 1.0, s0=w3.consistent_discrete(x3), rtol=1e-10, atol=1e-12)
+    planar = np.array([b.x[w3.q_index(k)] for k in w2.free])
+    assert np.max(np.abs(planar - a.x[:w2.nq])) < 1e-9
+    assert max(abs(b.x[w3.q_index(k)]) for k in (2, 4, 5)) < 1e-12
+    assert a.events.sequence() == b.events.sequence()
+
+
+@pytest.mark.parametrize("make", [walker_2d, lambda: extended_2d_walker(foot_half_width=0.2),
+                                  lambda: walker_3d(hip_half_width=0.05, foot_half_width=0.1)],
+                         ids=["2d", "extended2d", "3d"])
+def test_the_vector_field_is_mirror_symmetric(make):
+    w = make()
+    R = w.mirror_matrix()
+    assert np.allclose(R @ R, np.eye(w.n))
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        x = rng.normal(size=w.n) * 0.2
+        x[w.q_index(3)] = 0.81                                  # standing height
+        s = w.consistent_discrete(x)
+        assert np.array_equal(w.consistent_discrete(R @ x), w.mirror_discrete(s))
+        assert np.allclose(w.f(R @ x, w.mirror_discrete(s)), R @ w.f(x, s), atol=1e-9)
+
+
+def test_symmetric_gait_from_the_designed_state_matches_the_independent_probe():
+    rec = symmetric_2d()
+    # gait_probe.md: step 0.73222849 s; half-map eigenvalues 0.971127, -0.119106 +- 0.227439i
+    assert abs(rec.period - 0.73222849) < 1e-6
+    mu = rec.multipliers_complex
+    assert abs(mu[0] - 0.971127) < 2e-6
+    assert abs(abs(mu[1]) - abs(complex(-0.119106, 0.227439))) < 2e-6
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["2d_symmetric", "2d_limping", "extended2d_symmetric",
+                                  "3d_toe_line"])
+def test_stored_reference_gaits_are_refound(name):
+    rec = load_gait(name)
+    orbit = rec.refind()
+    assert orbit.residual < 1e-9
+    assert abs(orbit.time - rec.period) < 1e-7
+    stored = rec.multipliers_complex
+    assert np.max(np.abs(orbit.multipliers[:4] - stored[:4])) < 1e-5
+    assert abs(orbit.trivial_multiplier - 1.0) < 1e-5
+
+
+def test_stored_gait_records_are_complete():
+    for name in ["2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line"]:
+        rec = load_gait(name)
+        assert isinstance(rec, GaitRecord) and rec.notes
+        w = rec.walker()
+        assert len(rec.x) == w.n
+
+
+def test_limping_gait_is_asymmetric_and_symmetric_gait_is_not(w2):
+    from walkerlab.gaits import gait_symmetry_error
+    limp = load_gait("2d_limping").refind()
+    assert gait_symmetry_error(limp.map.system, limp) > 1e-3
+    sym = load_gait("2d_symmetric")
+    full = stride_map(w2, reference=np.array(sym.x))
+    orbit = wl.find_periodic_orbit(full, np.array(sym.x)[full.free])
+    assert gait_symmetry_error(w2, orbit) < 1e-7
+
+
+@pytest.mark.slow
+def test_walker_return_map_saltation_monodromy_matches_finite_differences(w2):
+    rec = load_gait("2d_symmetric")
+    half = stride_map(w2, symmetric=True, reference=np.array(rec.x),
+                      integrator={"rtol": 1e-12, "atol": 1e-14})
+    check_monodromy(half, np.array(rec.x)[half.free], rtol=1e-5, trivial_tol=1e-6).assert_ok()
