@@ -46,7 +46,7 @@ FACTORIES = {
     "walker_3d": walker_models.walker_3d,
 }
 
-DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "gaits"
+DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "gaits"   # the checkout's data/
 
 
 def stride_map(walker, *, symmetric: bool = False, reference=None, p=None,

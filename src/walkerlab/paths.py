@@ -10,7 +10,22 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["build_dir", "results_dir"]
+__all__ = ["build_dir", "checkout_dir", "results_dir"]
+
+
+def checkout_dir() -> Path:
+    """The source checkout walkerlab runs from (holding ``benchmarks/``, ``data/``).
+
+    Raises
+    ------
+    FileNotFoundError
+        When walkerlab is installed without its repository (not an editable install).
+    """
+    checkout = Path(__file__).resolve().parents[2]
+    if (checkout / "pyproject.toml").is_file() and (checkout / "src" / "walkerlab").is_dir():
+        return checkout
+    raise FileNotFoundError("walkerlab is not running from a source checkout; clone the "
+                            "repository and install it with pip install -e")
 
 
 def build_dir() -> Path:
@@ -21,10 +36,10 @@ def build_dir() -> Path:
     pathlib.Path
         The folder (not created here).
     """
-    checkout = Path(__file__).resolve().parents[2]
-    if (checkout / "pyproject.toml").is_file() and (checkout / "src" / "walkerlab").is_dir():
-        return checkout / "build"
-    return Path.cwd() / "build"
+    try:
+        return checkout_dir() / "build"
+    except FileNotFoundError:
+        return Path.cwd() / "build"
 
 
 def results_dir() -> Path:
