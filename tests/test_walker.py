@@ -126,11 +126,11 @@ def test_stored_gait_records_are_complete():
 def test_limping_gait_is_asymmetric_and_symmetric_gait_is_not(w2):
     from walkerlab.gaits import gait_symmetry_error
     limp = load_gait("2d_limping").refind()
-    assert gait_symmetry_error(limp.map.system, limp) > 1e-3
+    assert gait_symmetry_error(limp.map.system, limp.x, limp.trajectory) > 1e-3
     sym = load_gait("2d_symmetric")
     full = stride_map(w2, reference=np.array(sym.x))
     orbit = wl.find_periodic_orbit(full, np.array(sym.x)[full.free])
-    assert gait_symmetry_error(w2, orbit) < 1e-7
+    assert gait_symmetry_error(w2, orbit.x, orbit.trajectory) < 1e-7
 
 
 @pytest.mark.slow

@@ -11,12 +11,13 @@ Typical use::
     branch = wl.continuation(pmap, orbit, "gamma", ...)
 """
 
-from . import claims, errors, models, paths
-from .analysis import (LyapunovSpectrum, lyapunov_spectrum, lyapunov_spectrum_map, Bifurcation, Branch, BranchPoint, continuation, iterated_map,
-                       switch_branch, DiscreteMap, Map, MapEvaluation, PeriodicOrbit, PoincareMap,
-                       find_periodic_orbit)
+from . import claims, errors, models, paths, sweep
+from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, DiscreteMap,
+                       LyapunovSpectrum, Map, MapEvaluation, PeriodicOrbit, PoincareMap,
+                       continuation, find_periodic_orbit, iterated_map, lyapunov_spectrum,
+                       lyapunov_spectrum_map, switch_branch)
 from .claims import ClaimRecorder
-from .errors import (ClaimError, ContinuationError, ConvergenceError, EventError,
+from .errors import (ClaimError, ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
                      SectionError, StepSizeError, WalkerlabError, ZenoError)
 from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Parameter, Trajectory,
@@ -26,11 +27,12 @@ from .hybrid import kernels
 __version__ = "0.1.0"
 
 __all__ = [
-    "LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_spectrum_map", "Bifurcation", "Branch", "BranchPoint", "continuation", "iterated_map", "switch_branch",
-    "ClaimError", "ClaimRecorder", "ContinuationError", "ConvergenceError", "DiscreteMap",
-    "Event", "EventError", "EventLog", "EventRecord", "HybridSystem", "IntegrationError", "Map",
+    "Bifurcation", "Branch", "BranchPoint", "BranchRecord", "ClaimError", "ClaimRecorder",
+    "ContinuationError", "ConvergenceError", "DiscreteMap", "Event", "EventError", "EventLog",
+    "EventRecord", "HybridSystem", "IntegrationError", "LyapunovSpectrum", "Map",
     "MapEvaluation", "MaxStepsError", "ModelError", "NonFiniteStateError", "Parameter",
     "PeriodicOrbit", "PoincareMap", "SectionError", "StepSizeError", "Trajectory",
-    "WalkerlabError", "ZenoError", "claims", "errors", "find_periodic_orbit", "integrate",
-    "kernels", "models", "paths", "__version__",
+    "WalkerlabError", "ZenoError", "claims", "continuation", "errors", "find_periodic_orbit",
+    "integrate", "iterated_map", "kernels", "lyapunov_spectrum", "lyapunov_spectrum_map",
+    "models", "paths", "sweep", "switch_branch", "SweepError", "__version__",
 ]

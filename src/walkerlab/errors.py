@@ -7,7 +7,7 @@ integrating carry the partial result as ``error.trajectory``, so nothing compute
 
 __all__ = ["WalkerlabError", "ClaimError", "ModelError", "IntegrationError", "StepSizeError",
            "MaxStepsError", "NonFiniteStateError", "EventError", "ZenoError", "SectionError",
-           "ConvergenceError", "ContinuationError"]
+           "ConvergenceError", "ContinuationError", "SweepError"]
 
 
 class WalkerlabError(Exception):
@@ -85,3 +85,18 @@ class ContinuationError(WalkerlabError, RuntimeError):
     def __init__(self, message, branch=None):
         super().__init__(message)
         self.branch = branch
+
+
+class SweepError(WalkerlabError, RuntimeError):
+    """Points of a parameter sweep failed (``on_error="raise"``).
+
+    Attributes
+    ----------
+    result : SweepResult
+        Everything that was computed, with the failing points marked (their values NaN);
+        finished chunks are also in the sweep's store, so a rerun recomputes nothing else.
+    """
+
+    def __init__(self, message, result=None):
+        super().__init__(message)
+        self.result = result

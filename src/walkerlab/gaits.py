@@ -1,7 +1,8 @@
 """Gaits of the walkers: section maps, settling by simulation, and stored reference gaits.
 
 A gait is a periodic orbit of a walker's stride map. Two maps are used (both start just
-after ``left_swing``, the instant the left foot passes the right going forward):
+after ``left_swing``, the instant the left thigh has swung past the right one by
+``section_offset``, in mid-swing):
 
 * the *stride map* returns to ``left_swing``: its fixed points are all period-1 gaits;
 * the *half map* ends at ``right_swing`` and mirrors left and right: its fixed points are
@@ -102,16 +103,25 @@ def settle(walker, x0, *, s0=None, p=None, strides: int = 20, t_max_stride: floa
     return tr.x, tr.s, tr
 
 
-def gait_symmetry_error(walker, orbit: PeriodicOrbit) -> float:
-    """How far a stride-map orbit is from being symmetric: the distance between its state at
-    ``left_swing`` and the mirror image of its state at ``right_swing`` (0 for symmetric)."""
-    traj = orbit.trajectory
-    idx = traj.events.of("right_swing")
+def gait_symmetry_error(walker, start, trajectory) -> float:
+    """How far a stride is from being mirror-symmetric with a half-period shift: the distance
+    (in the section coordinates) between the start state on ``left_swing`` and the mirror
+    image of the state just after the next ``right_swing`` (0 for a symmetric gait).
+
+    Parameters
+    ----------
+    walker : WalkerSystem
+    start : array-like
+        Full state at the start of the stride.
+    trajectory : Trajectory
+        The stride from ``start`` (e.g. ``orbit.trajectory`` of a stride-map orbit).
+    """
+    idx = trajectory.events.of("right_swing")
     if not idx.size:
-        raise ModelError("the orbit's stride has no right_swing event")
-    mirrored = walker.mirror_matrix() @ traj.events.x_after[idx[0]]
+        raise ModelError("the stride has no right_swing event")
+    mirrored = walker.mirror_matrix() @ trajectory.events.x_after[idx[0]]
     free = walker.section_coordinates()
-    return float(np.max(np.abs(mirrored[free] - orbit.map.full_state(orbit.z)[free])))
+    return float(np.max(np.abs(mirrored[free] - np.asarray(start)[free])))
 
 
 @dataclass

@@ -38,15 +38,30 @@ def _runs(mask):
     return runs
 
 
-def plot_branch(branch, y: int | Callable = 0, ax=None, *, color=None, label=None,
-                annotate: bool = True, labels: dict | None = None):
+def _branch_data(branch):
+    """(parameter values, z rows, times, stable, multipliers, bifurcations as dicts)."""
+    if hasattr(branch, "to_record"):
+        branch = branch.to_record()
+    return branch
+
+
+def _value(y, z, time):
+    if isinstance(y, (int, np.integer)):
+        return z[y]
+    if y == "time":
+        return time
+    return y(np.asarray(z), time)
+
+
+def plot_branch(branch, y=0, ax=None, *, color=None, label=None, annotate: bool = True,
+                labels: dict | None = None):
     """Draw a branch against its parameter: solid where stable, dashed where unstable.
 
     Parameters
     ----------
-    branch : walkerlab.Branch
-    y : int or callable
-        Coordinate index of ``z`` to plot, or ``y(point) -> float`` for a BranchPoint.
+    branch : walkerlab.Branch or walkerlab.BranchRecord
+    y : int, "time" or callable
+        Coordinate index of ``z``, the return time, or ``y(z, time) -> float``.
     ax : matplotlib Axes, optional
     color, label : optional
         Line colour and legend label.
@@ -60,25 +75,25 @@ def plot_branch(branch, y: int | Callable = 0, ax=None, *, color=None, label=Non
     Axes
     """
     ax = _axes(ax)
-    value = (lambda pt: pt.z[y]) if isinstance(y, (int, np.integer)) else y
-    lam = branch.parameter_values
-    vals = np.array([value(pt) for pt in branch.points])
-    stable = branch.stable
+    rec = _branch_data(branch)
+    lam = rec.parameter_values
+    vals = np.array([_value(y, z, t) for z, t in zip(rec.z, rec.times)])
     line = None
-    for i, j, st in _runs(stable):
+    for i, j, st in _runs(rec.stable):
         kw = dict(color=color if line is None else line.get_color(), lw=1.8 if st else 1.2,
                   ls="-" if st else "--")
         (ln,) = ax.plot(lam[i:j + 1], vals[i:j + 1],
                         label=label if line is None else None, **kw)
         line = line or ln
     if annotate:
-        for k, b in enumerate(branch.bifurcations):
-            marker, short = BIFURCATION_STYLE.get(b.kind, ("x", b.kind))
+        for k, b in enumerate(rec.bifurcations):
+            marker, short = BIFURCATION_STYLE.get(b["kind"], ("x", b["kind"]))
             text = (labels or {}).get(k, short)
-            ax.plot(b.parameter, value(b.point), marker, color="k", ms=6, mfc="w", zorder=5)
-            ax.annotate(text, (b.parameter, value(b.point)), textcoords="offset points",
+            yb = _value(y, b["z"], b["time"])
+            ax.plot(b["parameter"], yb, marker, color="k", ms=6, mfc="w", zorder=5)
+            ax.annotate(text, (b["parameter"], yb), textcoords="offset points",
                         xytext=(5, 5), fontsize=9)
-    ax.set_xlabel(branch.parameter)
+    ax.set_xlabel(rec.parameter)
     return ax
 
 
@@ -88,7 +103,7 @@ def plot_multipliers(branch, ax=None, *, color=None, count: int | None = None,
 
     Parameters
     ----------
-    branch : walkerlab.Branch
+    branch : walkerlab.Branch or walkerlab.BranchRecord
     ax : Axes, optional
     color : optional
     count : int, optional
@@ -97,15 +112,15 @@ def plot_multipliers(branch, ax=None, *, color=None, count: int | None = None,
         Logarithmic modulus axis.
     """
     ax = _axes(ax)
-    lam = branch.parameter_values
-    mods = np.abs(branch.multipliers)
+    rec = _branch_data(branch)
+    mods = np.abs(rec.multipliers)
     k = mods.shape[1] if count is None else count
     for c in range(k):
-        ax.plot(lam, mods[:, c], ".-", ms=3, lw=0.8, color=color)
+        ax.plot(rec.parameter_values, mods[:, c], ".-", ms=3, lw=0.8, color=color)
     ax.axhline(1.0, color="k", lw=0.8)
     if log:
         ax.set_yscale("log")
-    ax.set_xlabel(branch.parameter)
+    ax.set_xlabel(rec.parameter)
     ax.set_ylabel("|multiplier|")
     return ax
 

@@ -1,12 +1,13 @@
 """Analysis of maps and hybrid flows: Poincaré maps, periodic orbits, continuation, ..."""
 
-from .continuation import (Bifurcation, Branch, BranchPoint, continuation, iterated_map,
-                           switch_branch)
+from .continuation import (Bifurcation, Branch, BranchPoint, BranchRecord, continuation,
+                           iterated_map, switch_branch)
 from .lyapunov import LyapunovSpectrum, lyapunov_spectrum, lyapunov_spectrum_map
 from .maps import DiscreteMap, Map, MapEvaluation
 from .orbits import PeriodicOrbit, find_periodic_orbit, multipliers_of
 from .poincare import PoincareMap
 
-__all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_spectrum_map", "Bifurcation", "Branch", "BranchPoint", "continuation", "iterated_map",
-           "switch_branch", "DiscreteMap", "Map", "MapEvaluation", "PeriodicOrbit", "PoincareMap",
-           "find_periodic_orbit", "multipliers_of"]
+__all__ = ["Bifurcation", "Branch", "BranchPoint", "BranchRecord", "DiscreteMap",
+           "LyapunovSpectrum", "Map", "MapEvaluation", "PeriodicOrbit", "PoincareMap",
+           "continuation", "find_periodic_orbit", "iterated_map", "lyapunov_spectrum",
+           "lyapunov_spectrum_map", "multipliers_of", "switch_branch"]

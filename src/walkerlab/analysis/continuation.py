@@ -29,11 +29,12 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import ContinuationError, ConvergenceError, IntegrationError, ModelError
+from ..progress import Progress
 from .maps import Map, MapEvaluation
 from .orbits import PeriodicOrbit, find_periodic_orbit, orbit_from_evaluation
 
-__all__ = ["BranchPoint", "Bifurcation", "Branch", "continuation", "switch_branch",
-           "iterated_map"]
+__all__ = ["BranchPoint", "Bifurcation", "Branch", "BranchRecord", "continuation",
+           "switch_branch", "iterated_map"]
 
 TESTS = ("fold", "branch_point", "flip", "neimark_sacker")
 
@@ -45,9 +46,9 @@ class BranchPoint:
     Attributes
     ----------
     u : ndarray
-        ``(z, λ)``.
+        ``(z, λ / scale)``: the point in the continuation's scaled coordinates.
     tangent : ndarray
-        Unit tangent of the branch at ``u``.
+        Unit tangent of the branch at ``u`` (scaled coordinates).
     orbit : PeriodicOrbit
         The fixed point with its multipliers.
     tests : dict
@@ -58,6 +59,8 @@ class BranchPoint:
     tangent: np.ndarray
     orbit: PeriodicOrbit
     tests: dict
+    jacobian: np.ndarray | None = None
+    scale: float = 1.0
 
     @property
     def z(self) -> np.ndarray:
@@ -65,7 +68,7 @@ class BranchPoint:
 
     @property
     def parameter(self) -> float:
-        return float(self.u[-1])
+        return float(self.u[-1] * self.scale)
 
 
 @dataclass(frozen=True)
@@ -123,6 +126,7 @@ class Branch:
     bifurcations: list = field(default_factory=list)
     stop_reason: str = ""
     wall_time: float = 0.0
+    scale: float = 1.0
 
     def __len__(self) -> int:
         return len(self.points)
@@ -152,6 +156,20 @@ class Branch:
         """The located bifurcations of one kind."""
         return [b for b in self.bifurcations if b.kind == kind]
 
+    def to_record(self) -> "BranchRecord":
+        """The branch as plain arrays (for storage with :func:`walkerlab.results.cached`)."""
+        bifs = [dict(kind=b.kind, parameter=b.parameter, index=b.index, detail=b.detail,
+                     z=b.point.z.tolist(), time=b.point.orbit.time,
+                     multipliers=[[m.real, m.imag] for m in b.point.orbit.multipliers])
+                for b in self.bifurcations]
+        return BranchRecord(
+            parameter=self.parameter, parameter_values=self.parameter_values.tolist(),
+            z=self.z.tolist(), times=[pt.orbit.time for pt in self.points],
+            multipliers=[[[m.real, m.imag] for m in pt.orbit.multipliers]
+                         for pt in self.points],
+            stable=self.stable.tolist(), bifurcations=bifs, stop_reason=self.stop_reason,
+            wall_time=self.wall_time, period=getattr(self.map, "period", 1))
+
     def summary(self) -> str:
         lam = self.parameter_values
         lines = [f"branch in {self.parameter}: {len(self)} points, {self.parameter} from "
@@ -160,26 +178,13 @@ class Branch:
         return "\n".join(lines)
 
 
-class _Progress:
-    def __init__(self, progress, every=5.0):
-        self.on = progress
-        self.every = every
-        self.start = self.last = time.perf_counter()
-
-    def __call__(self, message):
-        now = time.perf_counter()
-        if callable(self.on):
-            self.on(message)
-        elif self.on and (now - self.last > self.every or self.on == "all"):
-            print(f"[continuation {now - self.start:6.1f} s] {message}", flush=True)
-            self.last = now
-
-
 class _Problem:
     """G(u) = F(z, λ) − z − shift and its Jacobian, for one map and parameter."""
 
-    def __init__(self, fmap: Map, parameter: str, p, method: str, grazing: Sequence[str]):
+    def __init__(self, fmap: Map, parameter: str, p, method: str, grazing: Sequence[str],
+                 scale: float = 1.0):
         self.map = fmap
+        self.scale = float(scale)
         self.parameter = parameter
         self.k = fmap.parameter_index(parameter)
         self.p = fmap.parameter_vector(p)
@@ -189,16 +194,48 @@ class _Problem:
 
     def evaluate(self, u) -> tuple[MapEvaluation, np.ndarray, np.ndarray]:
         p = self.p.copy()
-        p[self.k] = u[-1]
+        p[self.k] = u[-1] * self.scale
         ev = self.map.evaluate(u[:-1], p, jacobian=True, params=(self.parameter,),
                                method=self.method)
         G = ev.image - u[:-1] - self.map.shift
-        J = np.hstack([ev.jacobian - np.eye(self.dim), ev.param_jacobian])
+        J = np.hstack([ev.jacobian - np.eye(self.dim), ev.param_jacobian * self.scale])
         return ev, G, J
 
-    def correct(self, u_pred, t, tol, max_iter):
-        """Newton on [G(u); t·(u − u_pred)] = 0. Returns (u, ev, J, iterations)."""
+    def residual(self, u) -> np.ndarray:
+        """G(u) without derivatives (one plain map evaluation)."""
+        p = self.p.copy()
+        p[self.k] = u[-1] * self.scale
+        ev = self.map.evaluate(u[:-1], p)
+        return ev.image - u[:-1] - self.map.shift
+
+    def correct(self, u_pred, t, tol, max_iter, J_chord=None):
+        """Solve [G(u); t·(u − u_pred)] = 0 from ``u_pred``; returns (u, ev, J, iterations).
+
+        With ``J_chord`` (the Jacobian at a nearby point, e.g. the previous branch point) the
+        iterations first reuse it (the chord method: each costs one plain map evaluation,
+        not a sensitivity integration), and the full Jacobian is computed once at the
+        solution; if the chord iteration stalls, full Newton takes over.
+        """
         u = u_pred.copy()
+        if J_chord is not None:
+            A = np.vstack([J_chord, t])
+            prev = np.inf
+            for _ in range(3 * max_iter):
+                G = self.residual(u)
+                gnorm = float(np.max(np.abs(G)))
+                arc = float(t @ (u - u_pred))
+                if gnorm < tol and abs(arc) < tol:
+                    ev, G, J = self.evaluate(u)
+                    if np.max(np.abs(G)) < 10 * tol:
+                        return u, ev, J, 1
+                    break
+                if not gnorm < 0.7 * prev:
+                    break                                 # too slow: switch to Newton
+                prev = gnorm
+                u = u + np.linalg.solve(A, -np.append(G, arc))
+                if not np.all(np.isfinite(u)):
+                    u = u_pred.copy()
+                    break
         for it in range(1, max_iter + 1):
             ev, G, J = self.evaluate(u)
             gnorm = float(np.max(np.abs(G)))
@@ -229,7 +266,7 @@ class _Problem:
                 raise ModelError(f"grazing monitor {name!r}: the map reports no clearance of "
                                  f"that event (clearances: {sorted(clearance)})")
             tests["grazing:" + name] = float(clearance[name][0])
-        return BranchPoint(u.copy(), t, orbit, tests)
+        return BranchPoint(u.copy(), t, orbit, tests, J, self.scale)
 
 
 def _tangent(J, t_prev=None):
@@ -255,7 +292,7 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
                  tol: float = 1e-10, corrector_max_iter: int = 8,
                  detect: Sequence[str] = TESTS, grazing: Sequence[str] = (),
                  locate: bool = True, method: str = "analytic", max_turn: float = 0.5,
-                 max_correction: float = 0.3,
+                 max_correction: float = 0.3, chord: bool = True, scale: float = 1.0,
                  tangent=None, progress: bool | str | Callable = True) -> Branch:
     """Continue a branch of fixed points of ``fmap`` in one parameter.
 
@@ -296,6 +333,13 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
         (a larger one usually means the corrector landed on a nearby branch).
     tangent : array-like, optional
         Initial tangent (branch switching); default the null vector of the Jacobian.
+    chord : bool
+        Correct with the previous point's Jacobian first (plain map evaluations), computing
+        sensitivities once per point (default); ``False``: full Newton at every iteration.
+    scale : float
+        Typical size of a parameter change: the arclength is measured in ``(z, λ/scale)``,
+        so a small ``scale`` makes parameter changes count more (steps ``ds`` then advance
+        the parameter by about ``ds·scale`` where the branch is flat in ``z``).
     progress : bool, "all" or callable
         Print a line at most every 5 s (``True``), every point (``"all"``), or pass lines
         to a callable.
@@ -310,7 +354,7 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
         If the first point cannot be computed (the partial branch is attached).
     """
     t_start = time.perf_counter()
-    report = _Progress(progress)
+    report = Progress("continuation", progress)
     for kind in detect:
         if kind not in TESTS:
             raise ModelError(f"unknown bifurcation test {kind!r}; choose from {TESTS}")
@@ -320,9 +364,9 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
     else:
         p0 = fmap.parameter_vector(p)
         z0 = find_periodic_orbit(fmap, start, p0, tol=tol).z
-    prob = _Problem(fmap, parameter, p0, method, grazing)
-    branch = Branch(fmap, parameter)
-    u = np.append(z0, p0[prob.k])
+    prob = _Problem(fmap, parameter, p0, method, grazing, scale)
+    branch = Branch(fmap, parameter, scale=prob.scale)
+    u = np.append(z0, p0[prob.k] / prob.scale)
     try:
         ev, G, J = prob.evaluate(u)
         if np.max(np.abs(G)) > 10 * tol:
@@ -339,7 +383,8 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
         cur = branch.points[-1]
         try:
             u_pred = cur.u + step * cur.tangent
-            u_new, ev, J, iters = prob.correct(u_pred, cur.tangent, tol, corrector_max_iter)
+            u_new, ev, J, iters = prob.correct(u_pred, cur.tangent, tol, corrector_max_iter,
+                                               cur.jacobian if chord else None)
             if np.linalg.norm(u_new - u_pred) > max_correction * step:
                 raise ConvergenceError("the corrector moved far from the predictor (another "
                                        "branch nearby?)")
@@ -407,7 +452,8 @@ def _locate(prob, a, step, name, fa, fb, tol, max_iter, iterations: int = 20,
         if not lo < sigma < hi:
             sigma = 0.5 * (lo + hi)
         try:
-            u, ev, J, _ = prob.correct(a.u + sigma * a.tangent, a.tangent, tol, max_iter)
+            u, ev, J, _ = prob.correct(a.u + sigma * a.tangent, a.tangent, tol, max_iter,
+                                       a.jacobian)
         except (ConvergenceError, IntegrationError, np.linalg.LinAlgError):
             break
         best = prob.point(u, ev, J, a.tangent)
@@ -488,6 +534,7 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation, *, ds: float | None 
                          f"{bifurcation.kind!r}")
     pt = bifurcation.point
     ds = 1e-3 if ds is None else ds
+    options.pop("scale", None)                  # the new branch keeps the old one's scaling
     if bifurcation.kind == "flip":
         fmap = iterated_map(branch.map, 2)
         mu = pt.orbit.multipliers
@@ -495,7 +542,8 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation, *, ds: float | None 
         t_new = np.append(v / np.linalg.norm(v), 0.0)
     else:
         fmap = branch.map
-        prob = _Problem(fmap, branch.parameter, pt.orbit.p, options.get("method", "analytic"), ())
+        prob = _Problem(fmap, branch.parameter, pt.orbit.p, options.get("method", "analytic"), (),
+                        branch.scale)
         _, _, J = prob.evaluate(pt.u)
         _, _, vt = np.linalg.svd(J)
         null = vt[-2:].T                          # two smallest singular directions
@@ -505,7 +553,7 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation, *, ds: float | None 
         t_new = w / np.linalg.norm(w)
     t_new = direction * t_new
     prob = _Problem(fmap, branch.parameter, pt.orbit.p, options.get("method", "analytic"),
-                    options.get("grazing", ()))
+                    options.get("grazing", ()), branch.scale)
     tol = options.get("tol", 1e-10)
     u, ev, J, _ = prob.correct(pt.u + ds * t_new, t_new, tol, options.get("corrector_max_iter", 12))
     if np.linalg.norm(u[:-1] - pt.z) < 0.1 * ds:
@@ -513,4 +561,55 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation, *, ds: float | None 
                                 "larger ds or the other direction", branch)
     start = orbit_from_evaluation(fmap, ev, 0.0, 0, [])
     t_start = _tangent(J, t_new)
-    return continuation(fmap, start, branch.parameter, tangent=t_start, ds=ds, **options)
+    return continuation(fmap, start, branch.parameter, tangent=t_start, ds=ds,
+                        scale=branch.scale, **options)
+
+
+@dataclass
+class BranchRecord:
+    """A branch as plain data: what plots and stored results need, without the map.
+
+    Build one with :meth:`Branch.to_record`, or from stored JSON with ``BranchRecord(**d)``.
+    Its array properties mirror :class:`Branch`'s.
+    """
+
+    parameter: str
+    parameter_values: list
+    z: list
+    times: list
+    multipliers: list
+    stable: list
+    bifurcations: list
+    stop_reason: str = ""
+    wall_time: float = 0.0
+    period: int = 1
+
+    def __post_init__(self):
+        self.parameter_values = np.asarray(self.parameter_values, dtype=float)
+        self.z = np.asarray(self.z, dtype=float)
+        self.stable = np.asarray(self.stable, dtype=bool)
+        mult = self.multipliers
+        self.multipliers = (np.array([[complex(a, b) for a, b in row] for row in mult])
+                            if len(mult) and not isinstance(mult, np.ndarray) else
+                            np.asarray(mult))
+        self.times = np.array([np.nan if t is None else t for t in self.times], dtype=float)
+
+    def __len__(self) -> int:
+        return self.parameter_values.size
+
+    @property
+    def spectral_radius(self) -> np.ndarray:
+        return np.max(np.abs(self.multipliers), axis=1)
+
+    def of_kind(self, kind: str) -> list:
+        """The stored bifurcations (dicts) of one kind."""
+        return [b for b in self.bifurcations if b["kind"] == kind]
+
+    def as_dict(self) -> dict:
+        """JSON-ready dict (complex multipliers as [re, im])."""
+        return dict(parameter=self.parameter, parameter_values=self.parameter_values.tolist(),
+                    z=self.z.tolist(), times=[None if np.isnan(t) else float(t)
+                                              for t in self.times],
+                    multipliers=[[[m.real, m.imag] for m in row] for row in self.multipliers],
+                    stable=self.stable.tolist(), bifurcations=self.bifurcations,
+                    stop_reason=self.stop_reason, wall_time=self.wall_time, period=self.period)

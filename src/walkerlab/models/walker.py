@@ -86,6 +86,11 @@ PARAMETERS = (
               "ground tangential damping per foot"),
     Parameter("fall_height", 0.45, "m", "chosen here: well below any gait's hip height",
               "hip height below which the walker has fallen (an event)"),
+    Parameter("section_offset", 0.2, "rad",
+              "chosen here: places the Poincaré section in mid-swing, away from the landing "
+              "foot's bounces (with 0 the section meets them, and the map jumps)",
+              "thigh angle by which the swinging thigh has passed the stance thigh at the "
+              "section events left_swing/right_swing"),
 )
 
 _BASE_NAMES = tuple(q.name for q in PARAMETERS)
@@ -335,8 +340,10 @@ def _events(m: int) -> list[Event]:
                Event(f"knee_rebound_{side}", +1, f"{side} knee starts opening from the stop"),
                Event(f"knee_recompress_{side}", -1, f"{side} knee presses the stop again"),
                Event(f"knee_release_{side}", +1, f"{side} knee leaves its stop")]
-    ev += [Event("left_swing", +1, "the left foot passes the right going forward (q9 = q7)"),
-           Event("right_swing", +1, "the right foot passes the left going forward (q7 = q9)"),
+    ev += [Event("left_swing", +1, "the left thigh passes the right one, forward, by "
+                                   "section_offset (q9 - q7 = offset)"),
+           Event("right_swing", +1, "the right thigh passes the left one, forward, by "
+                                    "section_offset (q7 - q9 = offset)"),
            Event("fall", -1, "the hip falls below fall_height")]
     return ev
 

@@ -16,8 +16,9 @@ in air), ``rebound`` (height rate crosses 0 upwards, compressing), ``recompress`
 rate crosses 0 downwards, rebounding), ``liftoff`` (height crosses 0 upwards, in contact);
 per knee (4 each) ``lock``, ``rebound``, ``recompress``, ``release`` on the knee angle and
 rate (rebound and recompress only when ``c_knee_rebound`` differs from ``c_knee``; otherwise an
-engaged knee stays in mode 1); then ``left_swing`` (q9 − q7 crosses 0 upwards: the left foot passes the right going
-forward), ``right_swing`` and ``fall`` (hip height below ``fall_height``).
+engaged knee stays in mode 1); then ``left_swing`` (q9 − q7 crosses ``section_offset``
+upwards: the left thigh swings past the right one, forward, by that angle), ``right_swing``
+and ``fall`` (hip height below ``fall_height``).
 """
 
 import math
@@ -28,7 +29,7 @@ import numpy as np
 from walkerlab.hybrid import kernels as K
 from __EQUATIONS__ import (FOOT0, IQ1, IQ2, IQ3, IQ6, IQ7, IQ8, IQ9, IQ10, NQ, P_C_GROUND,  # noqa
                            P_C_GROUND_REBOUND, P_C_GROUND_T, P_C_HIP, P_C_KNEE,
-                           P_C_KNEE_REBOUND, P_FALL_HEIGHT, P_K_GROUND, P_K_GROUND_T, P_K_KNEE,
+                           P_C_KNEE_REBOUND, P_FALL_HEIGHT, P_K_GROUND, P_K_GROUND_T, P_K_KNEE, P_SECTION_OFFSET,
                            kinematics, mass_forcing, shank_frames)
 
 EV_PER_POINT = 4
@@ -201,8 +202,8 @@ def events(x, s, p, out):
         out[e + 2] = qd[ia] if mode == 2 and split else nan   # recompress
         out[e + 3] = x[ia] if mode != 0 else nan          # release
     e = e0 + 2 * EV_PER_KNEE
-    out[e] = x[IQ9] - x[IQ7]                              # left_swing
-    out[e + 1] = x[IQ7] - x[IQ9]                          # right_swing
+    out[e] = x[IQ9] - x[IQ7] - p[P_SECTION_OFFSET]        # left_swing
+    out[e + 1] = x[IQ7] - x[IQ9] - p[P_SECTION_OFFSET]    # right_swing
     out[e + 2] = x[IQ3] - p[P_FALL_HEIGHT]                # fall
 
 

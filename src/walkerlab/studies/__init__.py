@@ -1,0 +1,2 @@
+"""Studies behind the book's chapters: the heavy computations, each returning plain data
+(stored with :func:`walkerlab.results.cached`)."""

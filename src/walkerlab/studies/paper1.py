@@ -1,0 +1,299 @@
+"""Paper 1 (2D to 3D transitions): the computations behind the chapter.
+
+Every function returns JSON-ready data; the chapter stores them with
+:func:`walkerlab.results.cached` under a hash of their inputs. Recompute them with::
+
+    .venv/bin/python -m walkerlab.studies.paper1          # writes data/cache/paper1-*.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from ..analysis.continuation import continuation, switch_branch
+from ..analysis.orbits import find_periodic_orbit
+from ..errors import WalkerlabError
+from ..gaits import load_gait, stride_map
+from ..hybrid.integrate import integrate
+from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
+from ..reference_gaits import embed_2d_state
+from ..results import cached, to_jsonable
+
+__all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
+           "hip_width_branch", "quasiperiodic_section", "quasiperiodic_gait", "hip_track", "gait_classification",
+           "STUDIES", "compute_all"]
+
+BRANCH_OPTIONS = dict(ds=0.3, ds_max=1.0, scale=0.01, progress=False)
+
+
+def _symmetric_start(parameters):
+    rec = load_gait("2d_symmetric")
+    w = walker_2d(**parameters)
+    half = stride_map(w, symmetric=True, reference=np.array(rec.x))
+    return w, half, find_periodic_orbit(half, np.array(rec.x)[half.free])
+
+
+def symmetric_branches(gamma_min: float = 0.035, gamma_max: float = 0.085,
+                       max_points: int = 30, parameters: dict | None = None) -> dict:
+    """The 2D walker's symmetric gaits against slope, from the reference gait at 0.06 in
+    both directions (half map: a half-map multiplier −1 is the symmetry-breaking pitchfork)."""
+    parameters = parameters or {}
+    _, half, orbit = _symmetric_start(parameters)
+    out = {}
+    for name, direction in (("up", 1), ("down", -1)):
+        br = continuation(half, orbit, "gamma", direction=direction, max_points=max_points,
+                          bounds=(gamma_min, gamma_max), **BRANCH_OPTIONS)
+        out[name] = br.to_record().as_dict()
+    return out
+
+
+def limping_branch(max_points: int = 30, parameters: dict | None = None,
+                   down_points: int = 40) -> dict:
+    """Limping gaits born at the symmetric branch's pitchfork (a half-map flip): branch
+    switching onto the twice-iterated half map (= the stride map without symmetry)."""
+    parameters = parameters or {}
+    _, half, orbit = _symmetric_start(parameters)
+    down = continuation(half, orbit, "gamma", direction=-1, max_points=down_points,
+                        bounds=(0.03, 0.09), **BRANCH_OPTIONS)
+    flips = down.of_kind("flip")
+    if not flips:
+        return dict(found=False, reason=f"no half-map flip on the symmetric branch down to "
+                    f"gamma={down.parameter_values.min():.5f} ({down.stop_reason})")
+    branches = []
+    for direction in (1, -1):
+        try:
+            br = switch_branch(down, flips[0], ds=0.05, direction=direction,
+                               bounds=(0.03, 0.09), max_points=max_points, progress=False)
+            branches.append(br.to_record().as_dict())
+        except WalkerlabError as exc:
+            branches.append(dict(failed=str(exc)))
+    return dict(found=True, pitchfork=flips[0].parameter, branches=branches)
+
+
+def foot_width_scan(widths=(0.04, 0.05, 0.06, 0.065, 0.07, 0.075, 0.08, 0.1, 0.12, 0.15, 0.2,
+                            0.25, 0.3, 0.5, 0.8, 1.2, 2.0)) -> dict:
+    """Multipliers of the 2D symmetric gait in the extended 2D walker against foot
+    half-width (the 2D gait is an exact gait of every extended 2D walker)."""
+    rec = load_gait("2d_symmetric")
+    w2 = walker_2d()
+    x2 = np.array(rec.x)
+    rows = []
+    for wf in widths:
+        w3 = extended_2d_walker(foot_half_width=wf)
+        x3 = embed_2d_state(w2, x2, w3)
+        half = stride_map(w3, symmetric=True, reference=x3)
+        ev = half.evaluate(x3[half.free], jacobian=True)
+        mu = np.linalg.eigvals(ev.jacobian)
+        mu = mu[np.argsort(-np.abs(mu))]
+        rows.append(dict(foot_half_width=wf, multipliers=mu,
+                         residual=float(np.max(np.abs(ev.image - x3[half.free])))))
+    return dict(rows=rows, planar_multipliers=rec.multipliers)
+
+
+def relaxation(foot_half_width: float = 0.2) -> dict:
+    """The symmetric gait as the constraints are relaxed: 2D, planar, extended 2D, 3D with a
+    toe line (stored gait) and 3D with heels (Newton from the toe-line gait)."""
+    rec2 = load_gait("2d_symmetric")
+    w2 = walker_2d()
+    x2 = np.array(rec2.x)
+    out = []
+
+    def add(name, walker, x, note=""):
+        half = stride_map(walker, symmetric=True, reference=x)
+        try:
+            orbit = find_periodic_orbit(half, x[half.free], max_iter=15)
+            out.append(dict(walker=name, dof=len(walker.free), points_per_foot=walker.points_per_foot,
+                            multipliers=orbit.multipliers, half_period=orbit.time, note=note,
+                            stable=orbit.stable))
+        except WalkerlabError as exc:
+            out.append(dict(walker=name, dof=len(walker.free), points_per_foot=walker.points_per_foot,
+                            failed=str(exc), note=note))
+    add("2D walker", w2, x2)
+    pw = planar_walker(foot_half_width=foot_half_width)
+    add("planar walker", pw, embed_2d_state(w2, x2, pw), "heading held (no roll)")
+    ew = extended_2d_walker(foot_half_width=foot_half_width)
+    add("extended 2D walker", ew, embed_2d_state(w2, x2, ew), f"foot half-width {foot_half_width} m")
+    rec3 = load_gait("3d_toe_line")
+    w3 = rec3.walker()
+    add("3D walker, toe line", w3, np.array(rec3.x), "hip half-width 0.05 m")
+    wh = walker_3d(hip_half_width=rec3.factory_args["hip_half_width"],
+                   foot_half_width=rec3.factory_args["foot_half_width"], heels=True)
+    x3 = np.array(rec3.x)
+    xh = wh.make_state({k: x3[w3.q_index(k)] for k in w3.free},
+                       {k: x3[w3.nq + w3.q_index(k)] for k in w3.free})
+    sk = wh.skeleton(xh)
+    for side in "LR":                          # anchors: toes as stored, heels where they are
+        for j in range(4):
+            i = wh.anchor_index(side, j)
+            if j < 2:
+                xh[i:i + 2] = x3[w3.anchor_index(side, j):w3.anchor_index(side, j) + 2]
+            else:
+                xh[i] = sk["feet_" + side][j][0] - xh[wh.q_index(1)]
+                xh[i + 1] = sk["feet_" + side][j][1] - xh[wh.q_index(2)]
+    add("3D walker, heels", wh, xh, "heels 0.17 m behind the toes, Newton from the toe-line gait")
+    return dict(rows=out)
+
+
+def hip_width_branch(hip_max: float = 0.05, foot_half_width: float = 0.2,
+                     max_points: int = 40, start: str = "extended2d_symmetric",
+                     direction: int = 1) -> dict:
+    """The symmetric gait continued in the hip half-width, with bifurcation detection: from
+    the extended 2D walker (hip width 0) upwards, or from the stored 3D toe-line gait
+    downwards (``start="3d_toe_line", direction=-1``)."""
+    rec = load_gait(start)
+    hip0 = rec.factory_args.get("hip_half_width", 0.0)
+    w = walker_3d(hip_half_width=hip0, foot_half_width=foot_half_width)
+    half = stride_map(w, symmetric=True, reference=np.array(rec.x))
+    orbit = find_periodic_orbit(half, np.array(rec.x)[half.free])
+    br = continuation(half, orbit, "hip_half_width", direction=direction, ds=0.005,
+                      ds_max=0.02, bounds=(-1e-9, hip_max + 0.002), max_points=max_points,
+                      detect=("neimark_sacker", "flip", "fold"), progress=False)
+    return br.to_record().as_dict()
+
+
+def quasiperiodic_section(hip_half_width: float, foot_half_width: float = 0.2,
+                          iterates: int = 80, kick: float = 1e-4, start=None) -> dict:
+    """Iterates of the half map (mirrored) from a small perturbation of the symmetric gait
+    just past its Neimark–Sacker bifurcation: an invariant curve if it is supercritical."""
+    rec = load_gait("3d_toe_line")
+    w = walker_3d(hip_half_width=hip_half_width, foot_half_width=foot_half_width)
+    x0 = np.array(rec.x if start is None else start)
+    half = stride_map(w, symmetric=True, reference=x0)
+    orbit = find_periodic_orbit(half, x0[half.free], max_iter=20)
+    mu = orbit.multipliers
+    k = int(np.argmax(np.abs(mu) * (np.abs(mu.imag) > 1e-6)))
+    v = np.real(orbit.eigenvectors[:, k])
+    z = orbit.z + kick * v / np.linalg.norm(v)
+    points = [z.copy()]
+    fell = False
+    for _ in range(iterates):
+        try:
+            z = half(z)
+        except WalkerlabError:
+            fell = True
+            break
+        points.append(z.copy())
+    coords = [w.states[i] for i in half.free]
+    return dict(hip_half_width=hip_half_width, orbit=orbit.z, multipliers=mu, points=points,
+                coordinates=coords, fell=fell)
+
+
+def quasiperiodic_gait(past: float = 0.002, iterates: int = 80) -> dict:
+    """The motion just past the Neimark–Sacker bifurcation of the hip-width branch (located
+    in ``paper1-hip-width-down``): half-map iterates from near the unstable symmetric gait."""
+    branch = run("paper1-hip-width-down")
+    ns = [b for b in branch["bifurcations"] if b["kind"] == "neimark_sacker"]
+    if not ns:
+        return dict(found=False, reason="no Neimark-Sacker bifurcation on the hip-width branch")
+    hip = ns[0]["parameter"]
+    # the unstable side is the larger hip width when the branch came down from the unstable
+    # 3D gait; start from the stored branch point nearest to hip + past
+    lam = np.asarray(branch["parameter_values"])
+    k = int(np.argmin(np.abs(lam - (hip + past))))
+    rec = load_gait("3d_toe_line")
+    w = walker_3d(hip_half_width=float(lam[k]), foot_half_width=rec.factory_args["foot_half_width"])
+    half = stride_map(w, symmetric=True, reference=np.array(rec.x))
+    res = quasiperiodic_section(float(lam[k]), rec.factory_args["foot_half_width"], iterates,
+                                start=half.full_state(np.asarray(branch["z"][k])))
+    res.update(found=True, ns_parameter=hip, ns_detail=ns[0]["detail"])
+    return res
+
+
+def hip_track(strides: int = 2) -> dict:
+    """The hip-centre track on the ground of the 3D toe-line gait and its deviation from
+    the nominal plane (thesis Fig. 3.6)."""
+    rec = load_gait("3d_toe_line")
+    w = rec.walker()
+    x = np.array(rec.x)
+    T = 2 * strides * rec.period
+    tr = integrate(w, x, T + 1e-3, s0=w.consistent_discrete(x), save_steps=False,
+                   t_eval=np.linspace(0.0, T, 400))
+    hc = np.array([w.skeleton(xx)["hip_centre"] for xx in tr.x_eval])
+    heading = tr.x_eval[:, w.q_index(5)]
+    slope = np.polyfit(hc[:, 0], hc[:, 1], 1)[0]
+    return dict(t=tr.t_eval, x=hc[:, 0], y=hc[:, 1], heading=heading,
+                sway_amplitude=float((hc[:, 1].max() - hc[:, 1].min()) / 2),
+                track_angle_deg=float(np.degrees(np.arctan(slope))),
+                max_deviation_deg=float(np.degrees(np.max(np.abs(heading)))))
+
+
+def gait_classification() -> dict:
+    """Each stored gait's symmetries, computed from its orbit: mirror symmetry with a half
+    period shift (distance of the mirrored half-stride state from the start), heading and
+    lateral motion."""
+    from ..gaits import gait_symmetry_error
+    rows = []
+    for name in ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line"):
+        rec = load_gait(name)
+        w = rec.walker()
+        x = np.array(rec.x)
+        full = stride_map(w, reference=x)
+        ev = full.evaluate(x[full.free])
+        traj = ev.extra["trajectory"]
+        lateral = [abs(xx[w.q_index(k)]) for xx in traj.steps_x for k in (2, 4, 5) if k in w.free]
+        rows.append(dict(name=name, walker=w.name, stride_period=ev.extra["time"],
+                         mirror_error=gait_symmetry_error(w, x, traj),
+                         closure=float(np.max(np.abs(ev.image - x[full.free]))),
+                         lateral_max=float(max(lateral)) if lateral else 0.0,
+                         record_stable=bool(np.all(np.abs(rec.multipliers_complex) < 1)),
+                         record_spectral_radius=float(np.max(np.abs(rec.multipliers_complex)))))
+    return dict(rows=rows)
+
+
+#: name -> (function, default inputs) of every cached study of the chapter
+STUDIES = {
+    "paper1-symmetric-branches": (symmetric_branches, {}),
+    "paper1-limping-branch": (limping_branch, {}),
+    "paper1-foot-width": (foot_width_scan, {}),
+    "paper1-relaxation": (relaxation, {}),
+    "paper1-hip-track": (hip_track, {}),
+    "paper1-hip-width": (hip_width_branch, {}),
+    "paper1-hip-width-down": (hip_width_branch, {"start": "3d_toe_line", "direction": -1}),
+    "paper1-quasiperiodic": (quasiperiodic_gait, {}),
+    "paper1-classification": (gait_classification, {}),
+}
+
+
+def _inputs_digest(fn) -> str:
+    """Hash of what a study depends on besides its arguments: its own code, the walker
+    models and the stored reference gaits."""
+    import hashlib
+    import inspect
+    from .. import gaits, reference_gaits
+    from ..models import walker as walker_module
+    h = hashlib.sha256(inspect.getsource(fn).encode())
+    for module in (walker_module, gaits, reference_gaits):
+        h.update(inspect.getsource(module).encode())
+    for path in sorted(gaits.DATA_DIR.glob("*.json")):
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def run(name: str) -> dict:
+    """A study's result from the cache (computed and stored if absent). The cache key holds
+    the study's arguments and a digest of its code, the walker models and the stored gaits,
+    so a change of any of them recomputes."""
+    fn, inputs = STUDIES[name]
+    key = dict(inputs, _depends=_inputs_digest(fn))
+    return cached(name, key, lambda: to_jsonable(fn(**inputs)))
+
+
+def compute_all(names=None) -> None:
+    for name in names or STUDIES:
+        res = run(name)
+        when = "from the cache" if res["_from_cache"] else f"computed in {res['_seconds']:.0f} s"
+        print(f"{name}: {when}", flush=True)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description="compute and cache the paper-1 studies")
+    parser.add_argument("names", nargs="*", help=f"studies (default all): {', '.join(STUDIES)}")
+    compute_all(parser.parse_args(argv).names)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,49 @@
+"""The paper-1 studies stored in data/cache: each one's stored result exists for the current
+code and data, and one point of each is recomputed here and matches."""
+
+import numpy as np
+import pytest
+
+import walkerlab as wl
+from walkerlab.gaits import load_gait, stride_map
+from walkerlab.models.walker import walker_2d
+from walkerlab.results import cache_path
+from walkerlab.studies import paper1
+
+
+@pytest.mark.parametrize("name", sorted(paper1.STUDIES))
+def test_every_study_is_stored_for_the_current_code_and_data(name):
+    fn, inputs = paper1.STUDIES[name]
+    key = dict(inputs, _depends=paper1._inputs_digest(fn))
+    assert cache_path(name, key).is_file(), (
+        f"{name} is not stored for the current code; run "
+        f".venv/bin/python -m walkerlab.studies.paper1 {name}")
+
+
+def test_one_point_of_the_foot_width_scan_is_recomputed():
+    stored = paper1.run("paper1-foot-width")
+    row = next(r for r in stored["rows"] if r["foot_half_width"] == 0.2)
+    fresh = paper1.foot_width_scan(widths=(0.2,))["rows"][0]
+    a = np.array([complex(x, y) for x, y in row["multipliers"]])
+    b = fresh["multipliers"]
+    assert np.max(np.abs(np.sort_complex(a) - np.sort_complex(b))) < 1e-6
+
+
+@pytest.mark.slow
+def test_one_point_of_the_symmetric_branch_is_recomputed():
+    up = wl.BranchRecord(**paper1.run("paper1-symmetric-branches")["up"])
+    k = len(up) // 2
+    rec = load_gait("2d_symmetric")
+    half = stride_map(walker_2d(), symmetric=True, reference=np.array(rec.x),
+                      p={"gamma": up.parameter_values[k]})
+    orbit = wl.find_periodic_orbit(half, up.z[k])
+    assert np.max(np.abs(orbit.z - up.z[k])) < 1e-7
+    assert np.max(np.abs(np.abs(orbit.multipliers[:3]) - np.abs(up.multipliers[k, :3]))) < 1e-5
+
+
+def test_no_stale_paper1_results_are_kept():
+    current = {cache_path(name, dict(inputs, _depends=paper1._inputs_digest(fn))).name
+               for name, (fn, inputs) in paper1.STUDIES.items()}
+    stored = {p.name for p in cache_path("x", {}).parent.glob("paper1-*.json")}
+    assert stored <= current, (f"stale cached results {sorted(stored - current)}: delete them "
+                               "(they belong to older code and are never read)")

@@ -1,0 +1,37 @@
+"""Hash-keyed result cache: stored once per input, recomputed on request, no stale reuse."""
+
+import json
+
+import numpy as np
+import pytest
+
+from walkerlab.errors import WalkerlabError
+from walkerlab.results import cache_path, cached
+
+
+def test_cached_computes_once_and_keys_on_inputs(tmp_path, monkeypatch):
+    monkeypatch.delenv("WALKERLAB_RECOMPUTE", raising=False)
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return {"value": np.arange(3), "c": 1 + 2j}
+    a = cached("study", {"x": 1}, compute, folder=tmp_path)
+    b = cached("study", {"x": 1}, compute, folder=tmp_path)
+    assert len(calls) == 1 and a["_from_cache"] is False and b["_from_cache"] is True
+    assert b["value"] == [0, 1, 2] and b["c"] == [1.0, 2.0]
+    cached("study", {"x": 2}, compute, folder=tmp_path)          # other inputs, other file
+    assert len(calls) == 2
+    assert cache_path("study", {"x": 1}, tmp_path) != cache_path("study", {"x": 2}, tmp_path)
+    monkeypatch.setenv("WALKERLAB_RECOMPUTE", "study")
+    cached("study", {"x": 1}, compute, folder=tmp_path)
+    assert len(calls) == 3
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_corrupt_cache_file_raises_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.delenv("WALKERLAB_RECOMPUTE", raising=False)
+    path = cache_path("broken", {}, tmp_path)
+    path.write_text("{not json")
+    with pytest.raises(WalkerlabError, match="WALKERLAB_RECOMPUTE=broken"):
+        cached("broken", {}, lambda: {}, folder=tmp_path)

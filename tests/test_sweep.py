@@ -1,0 +1,165 @@
+"""walkerlab.sweep: same results serially, on local processes and on a dask cluster; resume
+after an interruption; failing points reported with their parameters."""
+
+import functools
+import json
+
+import numpy as np
+import pytest
+
+import walkerlab as wl
+from walkerlab.sweep import grid, sweep
+
+#: a point index at which ``interrupting`` stops the run (module state, not part of the key)
+INTERRUPT_AT = {"value": None}
+CALLS = []
+
+
+def logistic_lyapunov(r, x0, n=2000):
+    """Lyapunov exponent and last iterate of the logistic map: cheap, chaotic (so any
+    difference in floating-point evaluation would show), deterministic."""
+    x, s = x0, 0.0
+    for _ in range(n):
+        s += np.log(abs(r * (1.0 - 2.0 * x)))
+        x = r * x * (1.0 - x)
+    return {"lyapunov": s / n, "last": x, "pair": np.array([x, 1.0 - x])}
+
+
+def interrupting(r, x0):
+    CALLS.append((r, x0))
+    if INTERRUPT_AT["value"] is not None and len(CALLS) > INTERRUPT_AT["value"]:
+        raise KeyboardInterrupt
+    return r * x0
+
+
+def sometimes_failing(a):
+    if a in (2, 5):
+        raise ValueError(f"cannot evaluate at a={a}")
+    return a ** 2
+
+
+@functools.lru_cache(maxsize=None)
+def _ball():
+    return wl.models.bouncing_ball()
+
+
+def ball_state(dv, orbit):
+    """A real walkerlab computation inside a worker: the bouncing ball started near one of
+    its period-1 orbits, after 3 s of impacts (the model is built once per worker)."""
+    x0 = np.array(wl.models.period_one_orbits(0.12, 3.0 * np.pi, 0.5)[orbit])
+    x0[1] += dv
+    tr = wl.integrate(_ball(), x0, 3.0, save_steps=False)
+    return {"x": tr.x, "impacts": len(tr.events)}
+
+
+@pytest.fixture(scope="module")
+def points():
+    return grid(r=np.linspace(3.6, 3.99, 6), x0=[0.2, 0.3, 0.7])
+
+
+@pytest.fixture(scope="module")
+def serial(points):
+    return sweep(logistic_lyapunov, points, executor="serial", progress=False)
+
+
+def test_grid_order_and_shapes(points, serial):
+    assert points.shape == (6, 3) and len(points) == 18
+    assert points.points[1] == {"r": 3.6, "x0": 0.3}            # last axis fastest
+    assert serial["lyapunov"].shape == (6, 3)
+    assert serial["pair"].shape == (6, 3, 2)
+    direct = logistic_lyapunov(3.99, 0.7)["lyapunov"]
+    assert serial["lyapunov"][-1, -1] == direct
+    assert serial.computed == 18 and not serial.failed.any()
+
+
+def test_local_processes_give_identical_results(points, serial):
+    res = sweep(logistic_lyapunov, points, executor="processes", workers=2, chunk_size=4,
+                progress=False)
+    for k in serial.values:
+        assert np.array_equal(res.values[k], serial.values[k])
+
+
+def test_dask_local_cluster_gives_identical_results(points, serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None,
+                                  silence_logs=40) as cluster, \
+            distributed.Client(cluster) as client:
+        res = sweep(logistic_lyapunov, points, executor=client, chunk_size=3, progress=False)
+        # the scheduler address works as well (a cluster the user started elsewhere)
+        res2 = sweep(logistic_lyapunov, points, executor=cluster.scheduler_address,
+                     chunk_size=5, progress=False)
+    for k in serial.values:
+        assert np.array_equal(res.values[k], serial.values[k])
+        assert np.array_equal(res2.values[k], serial.values[k])
+
+
+def test_resume_after_interruption_recomputes_nothing_finished(tmp_path):
+    pts = grid(r=[1.0, 2.0, 3.0, 4.0], x0=[0.5, 0.25, 0.125])
+    CALLS.clear()
+    INTERRUPT_AT["value"] = 7                      # stops inside the third chunk of 3
+    with pytest.raises(KeyboardInterrupt):
+        sweep(interrupting, pts, executor="serial", chunk_size=3, store=tmp_path,
+              progress=False)
+    assert len(CALLS) == 8
+    (folder,) = [p for p in tmp_path.iterdir() if p.is_dir()]
+    assert len(list(folder.glob("chunk-*.json"))) == 2            # 6 points stored
+    CALLS.clear()
+    INTERRUPT_AT["value"] = None
+    res = sweep(interrupting, pts, executor="serial", chunk_size=3, store=tmp_path,
+                progress=False)
+    assert res.computed == 6 and len(CALLS) == 6
+    assert CALLS[0] == (3.0, 0.5)                                # the first unfinished point
+    assert np.array_equal(res["value"], np.array([[r * x for x in (0.5, 0.25, 0.125)]
+                                                  for r in (1.0, 2.0, 3.0, 4.0)]))
+    CALLS.clear()
+    again = sweep(interrupting, pts, executor="processes", store=tmp_path, progress=False)
+    assert again.computed == 0 and np.array_equal(again["value"], res["value"])
+    # a different function source or input is a different store
+    other = sweep(interrupting, pts, executor="serial", store=tmp_path, inputs={"v": 2},
+                  progress=False)
+    assert other.computed == 12
+
+
+def test_failing_points_are_reported_with_their_parameters(tmp_path):
+    pts = [{"a": a} for a in range(8)]
+    with pytest.raises(wl.SweepError) as info:
+        sweep(sometimes_failing, pts, executor="serial", chunk_size=3, store=tmp_path,
+              progress=False)
+    msg = str(info.value)
+    assert "2 of 8 points" in msg and "{'a': 2}" in msg and "cannot evaluate at a=5" in msg
+    partial = info.value.result
+    assert partial.failed.tolist() == [a in (2, 5) for a in range(8)]
+    rec = sweep(sometimes_failing, pts, executor="serial", chunk_size=3, store=tmp_path,
+                on_error="record", progress=False)
+    assert rec.computed == 0                           # failures are stored too
+    assert np.isnan(rec["value"][2]) and rec["value"][3] == 9.0
+    assert [e["index"] for e in rec.errors] == [2, 5]
+
+
+def test_a_corrupt_chunk_says_what_to_do(tmp_path):
+    pts = [{"a": a} for a in range(4)]
+    sweep(sometimes_failing, [{"a": 0}, {"a": 1}], executor="serial", store=tmp_path,
+          progress=False)
+    (folder,) = [p for p in tmp_path.iterdir() if p.is_dir()]
+    chunk = next(folder.glob("chunk-*.json"))
+    chunk.write_text("{not json")
+    with pytest.raises(wl.SweepError, match="delete it"):
+        sweep(sometimes_failing, [{"a": 0}, {"a": 1}], executor="serial", store=tmp_path,
+              progress=False)
+    assert json.loads((folder / "manifest.json").read_text())["n_points"] == 2
+    with pytest.raises(wl.ModelError, match="dict"):
+        sweep(sometimes_failing, [0, 1], executor="serial")
+    with pytest.raises(wl.ModelError, match="executor"):
+        sweep(sometimes_failing, pts, executor="threads")
+    with pytest.raises(wl.ModelError, match="on_error"):
+        sweep(sometimes_failing, pts, on_error="ignore")
+
+
+def test_a_model_runs_in_worker_processes():
+    pts = grid(dv=[-0.02, 0.0, 0.03], orbit=[0, 1])
+    serial = sweep(ball_state, pts, executor="serial", progress=False)
+    par = sweep(ball_state, pts, executor="processes", workers=2, chunk_size=1, progress=False)
+    assert np.all(serial["impacts"] > 3)
+    assert np.array_equal(serial["x"], par["x"])
+    assert np.array_equal(serial["impacts"], par["impacts"])
