@@ -41,6 +41,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numba as nb
 import numpy as np
 import sympy as sp
 from sympy.codegen.rewriting import create_expand_pow_optimization, optimize
@@ -49,7 +50,8 @@ from sympy.printing.c import C99CodePrinter
 import walkerlab as wl
 from walkerlab.gaits import load_gait
 from walkerlab.hybrid import core
-from walkerlab.hybrid.integrate import _STATUS_NAMES as _WL_STATUS_NAMES, _terminal_counts
+from walkerlab.hybrid.integrate import _STATUS_NAMES as _WL_STATUS_NAMES, _kernel_args, _terminal_counts
+from walkerlab.hybrid.kernels import RHS_TYPE
 from walkerlab.hybrid.tableaus import tableau
 from walkerlab.mechanics import walker_equations as weq
 from walkerlab.models import simplest_walker
@@ -597,24 +599,59 @@ def walker_states(walker, count: int, rng) -> tuple[list, list]:
     return states, discretes
 
 
-# ---- timing -------------------------------------------------------------------------------
+# ---- timing, and where the time goes ----------------------------------------------------
 
-def side_by_side(runs: dict, repeat: int, loops: int) -> dict:
-    """Best time per run of each callable, ``repeat`` rounds interleaved, ``loops`` calls each.
+_F1, _I1 = nb.types.float64[::1], nb.types.int64[::1]
 
-    Returns
-    -------
-    dict
-        name -> (best seconds per call, the result of the last call).
+
+@nb.njit(nb.void(RHS_TYPE, _F1, _I1, _F1, _F1, nb.int64), cache=True)
+def _kernel_loop(kernel, x, s, p, out, count):
+    """``count`` calls of a kernel passed as a first-class function (as the integrator calls)."""
+    for _ in range(count):
+        kernel(x, s, p, out)
+
+
+@nb.njit(nb.int64(*(core.integrate_core.signatures[0][:10])), cache=True)
+def _kernel_arguments(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p, caps):
+    """Does nothing with the integrator's ten kernel arguments: calling it from Python costs
+    what converting the kernels to function values costs in every ``integrate`` call."""
+    return caps[0]
+
+
+@nb.njit(nb.float64(nb.int64, nb.int64), cache=True)
+def _allocations(count, size):
+    """``count`` allocations of a float array of ``size`` (numba's reference-counted heap)."""
+    acc = 0.0
+    for k in range(count):
+        a = np.empty(size)
+        a[0] = k
+        acc += a[0]
+    return acc
+
+
+def _calls(fun, count: int):
+    """A function that calls ``fun`` ``count`` times."""
+    def run():
+        for _ in range(count):
+            fun()
+    return run
+
+
+def side_by_side(runs: dict, repeat: int) -> dict:
+    """Best seconds per call of each entry, ``repeat`` rounds with all entries interleaved.
+
+    Parameters
+    ----------
+    runs : dict
+        name -> ``(fun, calls)``: ``fun()`` makes ``calls`` calls of what is timed.
+    repeat : int
     """
-    best = {name: (np.inf, None) for name in runs}
+    best = {name: np.inf for name in runs}
     for _ in range(repeat):
-        for name, fun in runs.items():
+        for name, (fun, calls) in runs.items():
             start = time.perf_counter()
-            for _ in range(loops):
-                out = fun()
-            seconds = (time.perf_counter() - start) / loops
-            best[name] = (min(best[name][0], seconds), out)
+            fun()
+            best[name] = min(best[name], (time.perf_counter() - start) / calls)
     return best
 
 
@@ -625,19 +662,82 @@ def loops_for(fun, seconds: float = 0.3) -> int:
     return max(1, math.ceil(seconds / max(time.perf_counter() - start, 1e-9)))
 
 
+def cost_probes(case: Case, cref: CReference, kernel_calls: int = 200_000,
+                run_calls: int = 300, allocations: int = 100_000) -> dict:
+    """Timed entries (for :func:`side_by_side`) of the per-call costs on both sides.
+
+    ``rhs_*``, ``events_*``: one call of the vector field or of the event functions at the
+    case's start, through a function pointer in a compiled loop (numba: the kernel as a
+    first-class function value, as the integrator calls it; C: ``wl_kernel_loop``).
+    ``call_*``: a run over 1 µs from the case's start (one step): the fixed cost of a call
+    through ``walkerlab.integrate`` and through the ctypes wrapper. ``kernel_arguments``:
+    calling from Python a compiled function that takes the integrator's ten kernel arguments
+    and does nothing (numba converts each kernel to a function value in every call).
+    ``allocation``: one array allocation and release in compiled code (the walker kernels
+    allocate their work arrays in every call).
+    """
+    system = case.system
+    x, s, p = cref._vectors(case.x0, case.s0, None)
+    c_loop = cref.lib.wl_kernel_loop
+    c_loop.argtypes = [ctypes.c_int, _F64, _I64, _F64, _F64, ctypes.c_int64]
+    rhs_out, ev_out = np.empty(system.n), np.empty(system.m)
+    one_step = Case("one step", system, case.x0, case.s0,
+                    (case.t_span[0], case.t_span[0] + 1e-6), case.tol, case.options)
+    kargs = _kernel_args(system)
+    return {
+        "rhs_walkerlab": (lambda: _kernel_loop(system.rhs, x, s, p, rhs_out, kernel_calls),
+                          kernel_calls),
+        "rhs_c": (lambda: c_loop(0, x, s, p, rhs_out, kernel_calls), kernel_calls),
+        "events_walkerlab": (lambda: _kernel_loop(system.events_kernel, x, s, p, ev_out,
+                                                  kernel_calls), kernel_calls),
+        "events_c": (lambda: c_loop(1, x, s, p, ev_out, kernel_calls), kernel_calls),
+        "call_walkerlab": (_calls(one_step.walkerlab, run_calls), run_calls),
+        "call_c": (_calls(lambda: one_step.c(cref), run_calls), run_calls),
+        "kernel_arguments": (_calls(lambda: _kernel_arguments(*kargs), run_calls), run_calls),
+        "allocation": (lambda: _allocations(allocations, 36), allocations),
+    }
+
+
+def time_split(row: dict, cost: dict) -> dict:
+    """Each side's time of a case split into the fixed cost of a call, the vector field, the
+    event functions and the rest (the stepper's own arithmetic and bookkeeping): counts times
+    the per-call costs. An estimate: kernels called in a tight loop run warmer than inside
+    the integrator, and the timings are noisy on a shared machine.
+
+    Both sides evaluate the event functions equally often (the same algorithm on the same
+    steps), so the C side's count serves for both.
+    """
+    split = {}
+    for side in ("walkerlab", "c"):
+        parts = dict(fixed=cost[f"call_{side}"],
+                     rhs=row[f"{side}_rhs"] * cost[f"rhs_{side}"],
+                     events=row["c_event_evaluations"] * cost[f"events_{side}"])
+        parts["rest"] = row[f"{side}_s"] - sum(parts.values())
+        split[side] = parts
+    return split
+
+
 def run_case(case: Case, cref: CReference, repeat: int) -> dict:
-    """Check that both sides agree on ``case``, then time them side by side."""
+    """Check that both sides agree on ``case``, then time them and the per-call costs side
+    by side (interleaved, best of ``repeat``)."""
     traj, crun = case.walkerlab(), case.c(cref)
     agreement = check_runs(traj, crun, **case.tol)
     loops = loops_for(case.walkerlab)
-    best = side_by_side({"walkerlab": case.walkerlab, "c": lambda: case.c(cref)}, repeat, loops)
-    (t_wl, traj), (t_c, crun) = best["walkerlab"], best["c"]
-    return dict(case=case.name, walkerlab_s=t_wl, c_s=t_c, ratio=t_wl / t_c,
-                walkerlab_rhs=traj.stats["rhs_evaluations"], c_rhs=crun.stats["rhs_evaluations"],
-                walkerlab_steps=traj.stats["steps"], c_steps=crun.stats["steps"],
-                walkerlab_accepted=traj.stats["accepted"], c_accepted=crun.stats["accepted"],
-                events=len(traj.events), c_event_evaluations=crun.stats["event_evaluations"],
-                t_span=list(case.t_span), loops=loops, repeat=repeat, **agreement)
+    probes = cost_probes(case, cref)
+    for fun, _ in probes.values():                   # compile and warm up
+        fun()
+    best = side_by_side({"walkerlab": (_calls(case.walkerlab, loops), loops),
+                         "c": (_calls(lambda: case.c(cref), loops), loops), **probes}, repeat)
+    row = dict(case=case.name, walkerlab_s=best["walkerlab"], c_s=best["c"],
+               ratio=best["walkerlab"] / best["c"],
+               walkerlab_rhs=traj.stats["rhs_evaluations"], c_rhs=crun.stats["rhs_evaluations"],
+               walkerlab_steps=traj.stats["steps"], c_steps=crun.stats["steps"],
+               walkerlab_accepted=traj.stats["accepted"], c_accepted=crun.stats["accepted"],
+               events=len(traj.events), c_event_evaluations=crun.stats["event_evaluations"],
+               t_span=list(case.t_span), loops=loops, repeat=repeat, **agreement)
+    row["per_call_s"] = {name: best[name] for name in probes}
+    row["time_split_s"] = time_split(row, row["per_call_s"])
+    return row
 
 
 def main(argv=None):
@@ -670,6 +770,16 @@ def main(argv=None):
               f"{row['ratio']:6.2f} {row['walkerlab_rhs']:>7d}/{row['c_rhs']:<7d} "
               f"{row['walkerlab_steps']:>7d}/{row['c_steps']:<7d} {row['events']:6d} "
               f"{row['final_state_difference']:9.1e}")
+    print("\nwhere the time goes (per call, walkerlab / C; then ms per run: counts x costs)")
+    for row in results["cases"]:
+        pc = row["per_call_s"]
+        print(f"{row['case']}: rhs {pc['rhs_walkerlab'] * 1e9:.0f} / {pc['rhs_c'] * 1e9:.0f} ns, "
+              f"events {pc['events_walkerlab'] * 1e9:.0f} / {pc['events_c'] * 1e9:.0f} ns, "
+              f"one-step run {pc['call_walkerlab'] * 1e6:.0f} / {pc['call_c'] * 1e6:.0f} us; "
+              f"passing the kernels {pc['kernel_arguments'] * 1e6:.0f} us, one allocation "
+              f"{pc['allocation'] * 1e9:.0f} ns")
+        for side, parts in row["time_split_s"].items():
+            print(f"    {side:9s} " + ", ".join(f"{k} {v * 1e3:.3f}" for k, v in parts.items()))
     results["load_average_end"] = list(os.getloadavg())
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "c_reference.json").write_text(json.dumps(results, indent=1))
