@@ -50,12 +50,14 @@ from sympy.printing.c import C99CodePrinter
 import walkerlab as wl
 from walkerlab.gaits import load_gait
 from walkerlab.hybrid import core
-from walkerlab.hybrid.integrate import _STATUS_NAMES as _WL_STATUS_NAMES, _kernel_args, _terminal_counts
+from walkerlab.hybrid.integrate import _STATUS_NAMES as _WL_STATUS_NAMES
+from walkerlab.hybrid.integrate import _kernel_args, _terminal_counts
 from walkerlab.hybrid.kernels import RHS_TYPE
 from walkerlab.hybrid.tableaus import tableau
 from walkerlab.mechanics import walker_equations as weq
 from walkerlab.models import simplest_walker
 from walkerlab.models.walker import PARAMETERS, walker_2d
+from walkerlab.paths import build_dir
 
 REPO = Path(__file__).resolve().parents[1]
 C_SOURCES = Path(__file__).resolve().with_name("c_reference")
@@ -217,13 +219,14 @@ def _digest(*parts) -> str:
 
 def c_build_dir() -> Path:
     """Folder of the generated sources and compiled libraries."""
-    return wl.paths.build_dir() / "benchmarks" / "c_reference"
+    return build_dir() / "benchmarks" / "c_reference"
 
 
 def walker_header(variant: str = "2d") -> str:
     """:func:`walker_header_source`, cached on disk under a hash of what determines it."""
-    key = _digest(variant, sp.__version__, inspect.getsource(weq),
-                  inspect.getsource(walker_header_source), inspect.getsource(c_function))
+    key = _digest(variant, sp.__version__, [q.name for q in PARAMETERS],
+                  inspect.getsource(weq), inspect.getsource(walker_header_source),
+                  inspect.getsource(c_function), inspect.getsource(_c_expr))
     path = c_build_dir() / f"walker_{variant}_equations_{key}.h"
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -293,7 +296,8 @@ def walker_library(variant: str = "2d") -> Path:
 
 _F64 = np.ctypeslib.ndpointer(np.float64, flags="C_CONTIGUOUS")
 _I64 = np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")
-_STATUS_NAMES = {**_WL_STATUS_NAMES, -6: "bad_input"}   # dp5_events.c: unsupported options
+STATUS_BAD_INPUT = -6                   # dp5_events.c: unsupported options or no memory
+_STATUS_NAMES = {**_WL_STATUS_NAMES, STATUS_BAD_INPUT: "bad_input"}
 
 
 @dataclass
@@ -474,20 +478,27 @@ def compare_runs(traj, crun: CRun, rtol: float, atol: float) -> dict:
     -------
     dict
         ``final_state_difference`` (max abs), ``final_state_error`` (the same in units of
-        ``atol + rtol |x|``), ``final_time_difference``, ``event_time_difference`` (max abs
-        over the event log, ``inf`` when the logs differ in length or events),
-        ``same_events``, ``same_status`` and ``step_difference`` (relative, steps taken).
+        ``atol + rtol |x|``), ``final_time_difference``; over the event log (``inf`` when the logs differ
+        in length or events) the largest differences of the event times
+        (``event_time_difference``), of the states after the resets
+        (``event_state_difference``) and of the transversalities
+        (``transversality_difference``); ``same_events``, ``same_status`` and
+        ``step_difference`` (relative, steps taken).
     """
     dx = np.abs(crun.x - traj.x)
-    same_events = (len(traj.events) == crun.events_t.size
-                   and np.array_equal(traj.events.index, crun.events_index))
+    ev = traj.events
+    same_events = len(ev) == crun.events_t.size and np.array_equal(ev.index, crun.events_index)
+
+    def largest(a, b):
+        return float(np.max(np.abs(a - b), initial=0.0)) if same_events else np.inf
     steps_w, steps_c = traj.stats["steps"], crun.stats["steps"]
     return dict(
         final_state_difference=float(np.max(dx)),
         final_state_error=float(np.max(dx / (atol + rtol * np.abs(traj.x)))),
         final_time_difference=abs(crun.t - traj.t),
-        event_time_difference=(float(np.max(np.abs(traj.events.t - crun.events_t), initial=0.0))
-                               if same_events else np.inf),
+        event_time_difference=largest(ev.t, crun.events_t),
+        event_state_difference=largest(ev.x_after, crun.events_x_after),
+        transversality_difference=largest(ev.transversality, crun.transversality),
         same_events=bool(same_events), same_status=traj.status == crun.status,
         step_difference=abs(steps_c - steps_w) / max(steps_w, 1))
 
@@ -498,12 +509,16 @@ def check_runs(traj, crun: CRun, rtol: float, atol: float, state_factor: float =
 
     They agree when the status and the event sequence are the same, event and final times
     within ``time_tol``, the final state within ``state_factor`` tolerance units
-    (``atol + rtol |x|``) and the numbers of steps within ``step_tol`` (relative).
+    (``atol + rtol |x|``), the states after the resets within as many units of the largest
+    of them, and the numbers of steps within ``step_tol`` (relative).
     """
     cmp = compare_runs(traj, crun, rtol, atol)
+    x_after = np.max(np.abs(traj.events.x_after), initial=0.0)
     ok = (cmp["same_status"] and cmp["same_events"] and cmp["event_time_difference"] <= time_tol
           and cmp["final_time_difference"] <= time_tol
-          and cmp["final_state_error"] <= state_factor and cmp["step_difference"] <= step_tol)
+          and cmp["final_state_error"] <= state_factor
+          and cmp["event_state_difference"] <= state_factor * (atol + rtol * x_after)
+          and cmp["step_difference"] <= step_tol)
     if not ok:
         raise MismatchError(f"C reference and walkerlab disagree on {traj.system.name!r}: "
                             f"{cmp}; statuses {traj.status!r} / {crun.status!r}, steps "

@@ -64,6 +64,10 @@ def test_garcia_kernels_and_strides_agree(bench, garcia):
     assert crun.stats["steps"] == traj.stats["steps"]
     assert crun.stats["rhs_evaluations"] == traj.stats["rhs_evaluations"]
     assert cmp["final_state_error"] < 10.0
+    np.testing.assert_allclose(crun.events_x_after, traj.events.x_after, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(crun.transversality, traj.events.transversality, rtol=0,
+                               atol=1e-10)
+    assert crun.clearance[0] == traj.closest_approach["heelstrike"][0]
 
 
 def test_walker_kernels_agree(bench, walker):
@@ -82,6 +86,12 @@ def test_walker_runs_agree(bench, walker, which):
     assert (len(traj.events) == 0) == (which == "stretch")
     np.testing.assert_allclose(crun.events_t, traj.events.t, rtol=0, atol=1e-8)
     assert abs(crun.stats["steps"] - traj.stats["steps"]) <= 0.01 * traj.stats["steps"]
+    if len(traj.events):
+        np.testing.assert_allclose(crun.events_x_after, traj.events.x_after, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(crun.transversality, traj.events.transversality, rtol=0,
+                                   atol=1e-6)
+    wl_clearance = [traj.closest_approach[name][0] for name in case.system.event_names]
+    np.testing.assert_allclose(crun.clearance, wl_clearance, rtol=1e-6, atol=1e-9)
 
 
 def test_a_different_computation_is_refused(bench, garcia):

@@ -282,8 +282,9 @@ int wl_integrate(const double *tabA, const double *tabE, const double *tabP, int
             d2 += v * v;
         }
         d2 = sqrt(d2 / n) / h0;
-        double h1 = (d1 <= 1e-15 && d2 <= 1e-15) ? fmax(1e-6, h0 * 1e-3)
-                                                 : pow(0.01 / fmax(d1, d2), 1.0 / (error_order + 1.0));
+        double h1 = (d1 <= 1e-15 && d2 <= 1e-15)
+                        ? fmax(1e-6, h0 * 1e-3)
+                        : pow(0.01 / fmax(d1, d2), 1.0 / (error_order + 1.0));
         h = fmin(100.0 * h0, h1);
     }
     h = fmin(h, hmax);
@@ -346,7 +347,8 @@ int wl_integrate(const double *tabA, const double *tabE, const double *tabP, int
             }
             double err = sqrt(acc / n);
             if (err < 1.0) {
-                double factor = err == 0.0 ? MAX_FACTOR : fmin(MAX_FACTOR, SAFETY * pow(err, err_exp));
+                double factor = err == 0.0 ? MAX_FACTOR
+                                           : fmin(MAX_FACTOR, SAFETY * pow(err, err_exp));
                 if (rejected)
                     factor = fmin(1.0, factor);
                 h_next = h * factor;
@@ -407,7 +409,8 @@ int wl_integrate(const double *tabA, const double *tabE, const double *tabP, int
                         if (j > 0)
                             var = fmax(var, fabs(v - hs[(j - 1) * m + i]));
                         if (j > 1)
-                            var = fmax(var, fabs(v - 2.0 * hs[(j - 1) * m + i] + hs[(j - 2) * m + i]));
+                            var = fmax(var, fabs(v - 2.0 * hs[(j - 1) * m + i]
+                                                 + hs[(j - 2) * m + i]));
                     }
                     need_hd = lo <= 4.0 * var + etol || !armed[i];
                 }
