@@ -50,6 +50,7 @@ from sympy.printing.c import C99CodePrinter
 import walkerlab as wl
 from walkerlab.gaits import load_gait
 from walkerlab.hybrid import core
+from walkerlab.hybrid._nrt import borrowed, keep_alive
 from walkerlab.hybrid.integrate import _STATUS_NAMES as _WL_STATUS_NAMES
 from walkerlab.hybrid.integrate import _kernel_args, _terminal_counts
 from walkerlab.hybrid.kernels import RHS_TYPE
@@ -619,11 +620,17 @@ def walker_states(walker, count: int, rng) -> tuple[list, list]:
 _F1, _I1 = nb.types.float64[::1], nb.types.int64[::1]
 
 
-@nb.njit(nb.void(RHS_TYPE, _F1, _I1, _F1, _F1, nb.int64), cache=True)
-def _kernel_loop(kernel, x, s, p, out, count):
-    """``count`` calls of a kernel passed as a first-class function (as the integrator calls)."""
+@nb.njit(nb.void(RHS_TYPE, nb.types.float64[:, ::1], nb.types.int64[:, ::1], _F1, _F1,
+                 nb.int64), cache=True)
+def _kernel_loop(kernel, X, S, p, out, count):
+    """``count`` calls of a kernel passed as a first-class function at the rows of X, S in
+    turn, as the integrator calls it (views without reference counting)."""
+    Xb, Sb, pb, ob = borrowed(X), borrowed(S), borrowed(p), borrowed(out)
+    j = 0
     for _ in range(count):
-        kernel(x, s, p, out)
+        kernel(Xb[j], Sb[j], pb, ob)
+        j = j + 1 if j + 1 < X.shape[0] else 0
+    keep_alive(X, S, p, out)
 
 
 @nb.njit(nb.int64(*(core.integrate_core.signatures[0][:10])), cache=True)
@@ -678,12 +685,13 @@ def loops_for(fun, seconds: float = 0.3) -> int:
 
 
 def cost_probes(case: Case, cref: CReference, kernel_calls: int = 200_000,
-                run_calls: int = 300, allocations: int = 100_000) -> dict:
+                run_calls: int = 300, allocations: int = 100_000, n_states: int = 256) -> dict:
     """Timed entries (for :func:`side_by_side`) of the per-call costs on both sides.
 
-    ``rhs_*``, ``events_*``: one call of the vector field or of the event functions at the
-    case's start, through a function pointer in a compiled loop (numba: the kernel as a
-    first-class function value, as the integrator calls it; C: ``wl_kernel_loop``).
+    ``rhs_*``, ``events_*``: one call of the vector field or of the event functions, through
+    a function pointer in a compiled loop (numba: the kernel as a first-class function
+    value, as the integrator calls it; C: ``wl_kernel_loop``) over up to ``n_states`` states
+    of walkerlab's step record of the case, in turn.
     ``call_*``: a run over 1 µs from the case's start (one step): the fixed cost of a call
     through ``walkerlab.integrate`` and through the ctypes wrapper. ``kernel_arguments``:
     calling from Python a compiled function that takes the integrator's ten kernel arguments
@@ -692,20 +700,25 @@ def cost_probes(case: Case, cref: CReference, kernel_calls: int = 200_000,
     allocate their work arrays in every call).
     """
     system = case.system
-    x, s, p = cref._vectors(case.x0, case.s0, None)
+    rec = wl.integrate(system, case.x0, case.t_span, s0=case.s0, save_steps=True, **case.tol,
+                       **case.options)
+    pick = np.unique(np.linspace(0, rec.steps_t.size - 1, n_states).astype(int))
+    X = np.ascontiguousarray(rec.steps_x[pick])
+    S = np.ascontiguousarray(rec.steps_s[pick], dtype=np.int64)
+    p = system.parameter_vector(None)
     c_loop = cref.lib.wl_kernel_loop
-    c_loop.argtypes = [ctypes.c_int, _F64, _I64, _F64, _F64, ctypes.c_int64]
+    c_loop.argtypes = [ctypes.c_int, ctypes.c_int64, _F64, _I64, _F64, _F64, ctypes.c_int64]
     rhs_out, ev_out = np.empty(system.n), np.empty(system.m)
     one_step = Case("one step", system, case.x0, case.s0,
                     (case.t_span[0], case.t_span[0] + 1e-6), case.tol, case.options)
     kargs = _kernel_args(system)
     return {
-        "rhs_walkerlab": (lambda: _kernel_loop(system.rhs, x, s, p, rhs_out, kernel_calls),
+        "rhs_walkerlab": (lambda: _kernel_loop(system.rhs, X, S, p, rhs_out, kernel_calls),
                           kernel_calls),
-        "rhs_c": (lambda: c_loop(0, x, s, p, rhs_out, kernel_calls), kernel_calls),
-        "events_walkerlab": (lambda: _kernel_loop(system.events_kernel, x, s, p, ev_out,
+        "rhs_c": (lambda: c_loop(0, len(X), X, S, p, rhs_out, kernel_calls), kernel_calls),
+        "events_walkerlab": (lambda: _kernel_loop(system.events_kernel, X, S, p, ev_out,
                                                   kernel_calls), kernel_calls),
-        "events_c": (lambda: c_loop(1, x, s, p, ev_out, kernel_calls), kernel_calls),
+        "events_c": (lambda: c_loop(1, len(X), X, S, p, ev_out, kernel_calls), kernel_calls),
         "call_walkerlab": (_calls(one_step.walkerlab, run_calls), run_calls),
         "call_c": (_calls(lambda: one_step.c(cref), run_calls), run_calls),
         "kernel_arguments": (_calls(lambda: _kernel_arguments(*kargs), run_calls), run_calls),

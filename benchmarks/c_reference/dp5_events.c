@@ -666,12 +666,14 @@ void wl_reset(int64_t i, const double *x, const int64_t *s, const double *p, dou
     wl_the_model.reset(i, x, s, p, x_out, s_out);
 }
 
-/* Timing hook: `count` calls of the vector field (which = 0) or the event functions (1),
- * through the function pointers the integrator uses: the per-call cost of the kernels. */
-void wl_kernel_loop(int which, const double *x, const int64_t *s, const double *p, double *out,
-                    int64_t count)
+/* Timing hook: `count` calls of the vector field (which = 0) or the event functions (1) at
+ * the `n_states` states X (n each) with discrete states S (nsd each), in turn, through the
+ * function pointers the integrator uses: the per-call cost of the kernels. */
+void wl_kernel_loop(int which, int64_t n_states, const double *X, const int64_t *S,
+                    const double *p, double *out, int64_t count)
 {
-    wl_field_fn kernel = which == 0 ? wl_the_model.rhs : wl_the_model.events;
-    for (int64_t k = 0; k < count; k++)
-        kernel(x, s, p, out);
+    const wl_model *md = &wl_the_model;
+    wl_field_fn kernel = which == 0 ? md->rhs : md->events;
+    for (int64_t k = 0, j = 0; k < count; k++, j = j + 1 == n_states ? 0 : j + 1)
+        kernel(X + j * md->n, S + j * md->nsd, p, out);
 }
