@@ -18,7 +18,11 @@ through ctypes. Side by side in one run, best of ``--repeat`` interleaved runs:
 
 Before timing, the C kernels are checked against walkerlab's at random states, and every
 case must reach the same final state (to the tolerances), events and step counts, or the
-script fails.
+script fails. Each case also reports where the time goes: per-call costs of the vector
+field and of the event functions on both sides, the fixed cost of a call (and the part of
+it that numba spends converting the kernels to function values), and the split of each
+run into fixed cost, kernels and the stepper's own work. The target is walkerlab within
+``TARGET_RATIO`` of C.
 
 Run:  .venv/bin/python benchmarks/bench_c_reference.py [--strides 1000] [--out build/benchmarks]
 Writes ``c_reference.json`` and prints a table.
@@ -69,6 +73,8 @@ WALKER_TOL = dict(rtol=1e-8, atol=1e-10)         # bench_walker.py
 WL_DEFAULTS = {k: v.default for k, v in inspect.signature(wl.integrate).parameters.items()}
 #: the extra counter of the C reference: event-function evaluations
 N_EVENT_EVALS = core.N_ERR_EVENT + 1
+#: the target of issue 11: walkerlab within this factor of the C reference
+TARGET_RATIO = 1.5
 
 
 # ---- printing sympy expressions as C ------------------------------------------------------
@@ -777,7 +783,8 @@ def main(argv=None):
     rng = np.random.default_rng(11)
     results = {"machine": platform.processor() or platform.machine(), "cpus": os.cpu_count(),
                "python": platform.python_version(), "gcc_flags": list(GCC_FLAGS),
-               "load_average_start": list(os.getloadavg()), "cases": [], "kernel_checks": {}}
+               "load_average_start": list(os.getloadavg()), "target_ratio": TARGET_RATIO,
+               "cases": [], "kernel_checks": {}}
 
     garcia = garcia_case(args.strides)
     c_garcia = CReference(garcia_library(), garcia.system)
@@ -793,6 +800,7 @@ def main(argv=None):
           f"{'steps wl/C':>15s} {'events':>6s} {'final diff':>9s}")
     for case, cref in ((garcia, c_garcia), (stretch, c_walker), (stride, c_walker)):
         row = run_case(case, cref, args.repeat)
+        row["within_target"] = row["ratio"] <= TARGET_RATIO
         results["cases"].append(row)
         print(f"{row['case']:40s} {row['walkerlab_s'] * 1e3:8.3f} ms {row['c_s'] * 1e3:8.3f} ms "
               f"{row['ratio']:6.2f} {row['walkerlab_rhs']:>7d}/{row['c_rhs']:<7d} "
