@@ -10,7 +10,8 @@ model, named by a hash of its sources, so it is rebuilt only when they change) a
 through ctypes. Side by side in one run, best of ``--repeat`` interleaved runs:
 
 * the simplest walker (Garcia et al. 1998) over N strides from its stable gait, with the
-  settings of ``bench_integrator.py``;
+  settings of ``bench_integrator.py``, and over one stride per call (what one evaluation of
+  its Poincaré map costs);
 * the 2D walker over an event-free stretch of single support of the reference gait (the
   stretch ``bench_walker.py`` picks; its events are still monitored), the C side solving
   ``M u' = f`` by Cholesky;
@@ -343,17 +344,41 @@ class CReference:
             raise ValueError(f"C model sizes {tuple(sizes)} do not match {system.name!r}")
         self.system = system
         self.n, self.m, self.nsd = tuple(sizes)
-        f = self.lib.wl_integrate
-        f.restype = ctypes.c_int
-        f.argtypes = [_F64, _F64, _F64, ctypes.c_int, ctypes.c_int, _F64, _I64, _F64, _F64, _I64,
-                      _I64, _I64, ctypes.POINTER(ctypes.c_double), _I64, _F64, _I64, _F64, _F64,
-                      _F64, _F64, _F64]
+        self.lib.wl_integrate.restype = ctypes.c_int
         for name in ("wl_rhs", "wl_events"):
             getattr(self.lib, name).argtypes = [_F64, _I64, _F64, _F64]
         self.lib.wl_reset.argtypes = [ctypes.c_int64, _F64, _I64, _F64, _F64, _I64]
         tab = tableau("dp5")
-        self.tab = (np.ascontiguousarray(tab.A), np.ascontiguousarray(tab.E),
-                    np.ascontiguousarray(tab.dense), tab.n_stages, tab.error_order)
+        self._tab = [np.ascontiguousarray(tab.A), np.ascontiguousarray(tab.E),
+                     np.ascontiguousarray(tab.dense)]
+        self._tab_ints = [ctypes.c_int(tab.n_stages), ctypes.c_int(tab.error_order)]
+        self._t_out = ctypes.c_double()
+        self._allocate(16)
+
+    def _allocate(self, capacity: int):
+        """The argument buffers of ``wl_integrate``, with room for ``capacity`` events, and
+        their addresses (filled in place and passed as raw pointers: converting 20 arrays
+        in every call would cost ctypes more than a short integration)."""
+        n, m = self.n, self.m
+        self._buf = b = dict(
+            x=np.empty(n), s=np.empty(self.nsd, dtype=np.int64),
+            p=np.empty(len(self.system.parameter_vector(None))), fopts=np.zeros(core.N_FOPTS),
+            iopts=np.zeros(core.N_IOPTS, dtype=np.int64),
+            directions=np.ascontiguousarray(self.system.directions, dtype=np.int64),
+            terminal=np.zeros(m, dtype=np.int64), info=np.zeros(N_EVENT_EVALS + 1, np.int64),
+            ev_t=np.empty(capacity), ev_i=np.empty(capacity, dtype=np.int64),
+            ev_x=np.empty((capacity, n)), ev_tr=np.empty(capacity), clear_v=np.empty(m),
+            clear_t=np.empty(m), clear_x=np.empty((m, n)))
+        self._capacity = capacity
+
+        def ptr(*names):
+            return [ctypes.c_void_p(b[k].ctypes.data) for k in names]
+        self._args = (ptr() + [ctypes.c_void_p(a.ctypes.data) for a in self._tab]
+                      + self._tab_ints
+                      + ptr("x", "s", "p", "fopts", "iopts", "directions", "terminal")
+                      + [ctypes.byref(self._t_out)]
+                      + ptr("info", "ev_t", "ev_i", "ev_x", "ev_tr", "clear_v", "clear_t",
+                            "clear_x"))
 
     def _vectors(self, x, s, p):
         sysm = self.system
@@ -385,7 +410,8 @@ class CReference:
 
         Supported options: ``max_step, first_step, event_tol, time_tol, simultaneous_tol,
         samples, detect_extrema, max_steps, zeno_dt, zeno_count``; ``terminal`` as in
-        walkerlab. The event log has room for ``max_events`` events.
+        walkerlab. The event log has room for ``max_events`` events. Not thread-safe (the
+        argument buffers are shared between calls).
         """
         opt = {k: WL_DEFAULTS[k] for k in ("max_step", "first_step", "event_tol", "time_tol",
                                            "simultaneous_tol", "samples", "detect_extrema",
@@ -402,37 +428,32 @@ class CReference:
         time_tol = opt["time_tol"]
         if time_tol is None:                       # walkerlab's default
             time_tol = 4.0 * np.finfo(float).eps * max(1.0, abs(t0), abs(t_end))
-        fopts = np.zeros(core.N_FOPTS)
+        if int(opt["max_events"]) > self._capacity:
+            self._allocate(int(opt["max_events"]))
+        b = self._buf
+        b["x"][:], b["s"][:], b["p"][:] = x, s, p
         for idx, value in ((core.F_RTOL, opt["rtol"]), (core.F_ATOL, opt["atol"]),
                            (core.F_H0, opt["first_step"] or 0.0), (core.F_HMAX, opt["max_step"]),
                            (core.F_EVENT_TOL, opt["event_tol"]), (core.F_TIME_TOL, time_tol),
                            (core.F_SIMUL_TOL, opt["simultaneous_tol"]),
                            (core.F_ZENO_DT, opt["zeno_dt"]), (core.F_T0, t0),
                            (core.F_TEND, t_end)):
-            fopts[idx] = value
-        iopts = np.zeros(core.N_IOPTS, dtype=np.int64)
-        iopts[core.I_MAX_STEPS] = opt["max_steps"]
-        iopts[core.I_MAX_EVENTS] = opt["max_events"]
-        iopts[core.I_ZENO_COUNT] = opt["zeno_count"]
-        iopts[core.I_SAMPLES] = opt["samples"]
-        iopts[core.I_EXTREMA] = bool(opt["detect_extrema"])
-        terminal_counts = _terminal_counts(self.system, terminal)
-        cap, n, m = int(opt["max_events"]), self.n, self.m
-        t_out = ctypes.c_double()
-        info = np.zeros(N_EVENT_EVALS + 1, dtype=np.int64)
-        ev_t, ev_i = np.empty(cap), np.empty(cap, dtype=np.int64)
-        ev_x, ev_tr = np.empty((cap, n)), np.empty(cap)
-        clear_v, clear_t, clear_x = np.empty(m), np.empty(m), np.empty((m, n))
-        status = self.lib.wl_integrate(*self.tab, x, s, p, fopts, iopts,
-                                       np.ascontiguousarray(self.system.directions, np.int64),
-                                       terminal_counts, ctypes.byref(t_out), info, ev_t, ev_i,
-                                       ev_x, ev_tr, clear_v, clear_t, clear_x)
+            b["fopts"][idx] = value
+        for idx, value in ((core.I_MAX_STEPS, opt["max_steps"]),
+                           (core.I_MAX_EVENTS, opt["max_events"]),
+                           (core.I_ZENO_COUNT, opt["zeno_count"]), (core.I_SAMPLES, opt["samples"]),
+                           (core.I_EXTREMA, bool(opt["detect_extrema"]))):
+            b["iopts"][idx] = value
+        b["terminal"][:] = _terminal_counts(self.system, terminal)
+        status = self.lib.wl_integrate(*self._args)
+        info = b["info"]
         ne = int(info[core.N_EVENTS])
         stats = dict(steps=int(info[core.N_STEPS]), accepted=int(info[core.N_ACCEPTED]),
                      rejected=int(info[core.N_REJECTED]), rhs_evaluations=int(info[core.N_RHS]),
                      events=ne, event_evaluations=int(info[N_EVENT_EVALS]))
-        return CRun(_STATUS_NAMES[status], t_out.value, x, s, stats, ev_t[:ne], ev_i[:ne],
-                    ev_x[:ne], ev_tr[:ne], clear_v)
+        return CRun(_STATUS_NAMES[status], self._t_out.value, b["x"].copy(), b["s"].copy(),
+                    stats, b["ev_t"][:ne].copy(), b["ev_i"][:ne].copy(), b["ev_x"][:ne].copy(),
+                    b["ev_tr"][:ne].copy(), b["clear_v"].copy())
 
 
 # ---- checks: same kernels, same computation -----------------------------------------------
@@ -574,7 +595,8 @@ def garcia_case(strides: int) -> Case:
     """The simplest walker over ``strides`` heel strikes from its stable gait at slope 0.009."""
     th, dth = wl.models.GARCIA_FIXED_POINT_0009
     z0 = np.array([th, dth, 2 * th, (1 - math.cos(2 * th)) * dth])
-    return Case(f"simplest walker, {strides} strides", simplest_walker(), z0, None,
+    return Case(f"simplest walker, {strides} stride{'s' if strides > 1 else ''}",
+                simplest_walker(), z0, None,
                 (0.0, 40.0 * strides), GARCIA_TOL,
                 dict(terminal={"heelstrike": strides}, max_events=strides + 1))
 
@@ -798,7 +820,9 @@ def main(argv=None):
 
     print(f"{'case':40s} {'walkerlab':>11s} {'C':>11s} {'ratio':>6s} {'RHS wl/C':>15s} "
           f"{'steps wl/C':>15s} {'events':>6s} {'final diff':>9s}")
-    for case, cref in ((garcia, c_garcia), (stretch, c_walker), (stride, c_walker)):
+    one_stride = garcia_case(1)                     # what one Poincaré-map evaluation costs
+    for case, cref in ((garcia, c_garcia), (one_stride, c_garcia), (stretch, c_walker),
+                       (stride, c_walker)):
         row = run_case(case, cref, args.repeat)
         row["within_target"] = row["ratio"] <= TARGET_RATIO
         results["cases"].append(row)
