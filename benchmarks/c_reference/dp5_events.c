@@ -39,6 +39,18 @@ enum { STATUS_END = 0, STATUS_TERMINAL = 1, STATUS_MAX_STEPS = -1, STATUS_STEP_T
 #define FD_REL 6.0554544523933395e-06
 #define NCOEF 4
 
+/* Python's min and max (walkerlab's numba code uses them): plain comparisons, where libm's
+ * fmin/fmax would be function calls under -O2 (their NaN rules forbid inlining) */
+static inline double dmin(double a, double b)
+{
+    return b < a ? b : a;
+}
+
+static inline double dmax(double a, double b)
+{
+    return b > a ? b : a;
+}
+
 /* everything the event helpers need about the current step */
 typedef struct {
     const wl_model *md;
@@ -160,7 +172,7 @@ static double apply_event(const wl_model *md, int i, double *x, int64_t *s, cons
     } else {
         memcpy(xw, xc, n * sizeof(double));
         for (int j = 0; j < n; j++) {
-            double v = xc[j], hh = (v + FD_REL * fmax(fabs(v), 1.0)) - v;
+            double v = xc[j], hh = (v + FD_REL * dmax(fabs(v), 1.0)) - v;
             xw[j] = v + hh;
             md->events(xw, s, p, hw1);
             xw[j] = v - hh;
@@ -272,7 +284,7 @@ int wl_integrate(const double *tabA, const double *tabE, const double *tabP, int
         d0 = sqrt(d0 / n);
         d1 = sqrt(d1 / n);
         double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
-        h0 = fmin(h0, t_end - t0);
+        h0 = dmin(h0, t_end - t0);
         for (int c = 0; c < n; c++)
             Ytmp[c] = Y[c] + h0 * K[c];
         md->rhs(Ytmp, s, p, K + n);
@@ -283,11 +295,11 @@ int wl_integrate(const double *tabA, const double *tabE, const double *tabP, int
         }
         d2 = sqrt(d2 / n) / h0;
         double h1 = (d1 <= 1e-15 && d2 <= 1e-15)
-                        ? fmax(1e-6, h0 * 1e-3)
-                        : pow(0.01 / fmax(d1, d2), 1.0 / (error_order + 1.0));
-        h = fmin(100.0 * h0, h1);
+                        ? dmax(1e-6, h0 * 1e-3)
+                        : pow(0.01 / dmax(d1, d2), 1.0 / (error_order + 1.0));
+        h = dmin(100.0 * h0, h1);
     }
-    h = fmin(h, hmax);
+    h = dmin(h, hmax);
 
     int status = STATUS_END, need_f0 = 0;
     double last_event_t = -INFINITY;
@@ -307,7 +319,7 @@ int wl_integrate(const double *tabA, const double *tabE, const double *tabP, int
             status = STATUS_END;
             break;
         }
-        h = fmin(h, hmax);
+        h = dmin(h, hmax);
         int reaches_end = 0, rejected = 0;
         double h_next = h;
         /* ---- one accepted step ---- */
@@ -342,22 +354,22 @@ int wl_integrate(const double *tabA, const double *tabE, const double *tabP, int
                 double e = 0.0;
                 for (int r = 0; r < ntot; r++)
                     e += K[r * n + c] * tabE[r];
-                double sc = atol + fmax(fabs(Y[c]), fabs(Ynew[c])) * rtol;
+                double sc = atol + dmax(fabs(Y[c]), fabs(Ynew[c])) * rtol;
                 acc += (h * e / sc) * (h * e / sc);
             }
             double err = sqrt(acc / n);
             if (err < 1.0) {
                 double factor = err == 0.0 ? MAX_FACTOR
-                                           : fmin(MAX_FACTOR, SAFETY * pow(err, err_exp));
+                                           : dmin(MAX_FACTOR, SAFETY * pow(err, err_exp));
                 if (rejected)
-                    factor = fmin(1.0, factor);
+                    factor = dmin(1.0, factor);
                 h_next = h * factor;
                 break;
             }
             if (!isfinite(err))
                 h *= MIN_FACTOR;
             else
-                h *= fmax(MIN_FACTOR, SAFETY * pow(err, err_exp));
+                h *= dmax(MIN_FACTOR, SAFETY * pow(err, err_exp));
             rejected = 1;
             info[N_REJECTED] += 1;
         }
@@ -405,11 +417,11 @@ int wl_integrate(const double *tabA, const double *tabE, const double *tabP, int
                             lo = 0.0;
                             break;
                         }
-                        lo = fmin(lo, fabs(v));
+                        lo = dmin(lo, fabs(v));
                         if (j > 0)
-                            var = fmax(var, fabs(v - hs[(j - 1) * m + i]));
+                            var = dmax(var, fabs(v - hs[(j - 1) * m + i]));
                         if (j > 1)
-                            var = fmax(var, fabs(v - 2.0 * hs[(j - 1) * m + i]
+                            var = dmax(var, fabs(v - 2.0 * hs[(j - 1) * m + i]
                                                  + hs[(j - 2) * m + i]));
                     }
                     need_hd = lo <= 4.0 * var + etol || !armed[i];
@@ -531,7 +543,7 @@ int wl_integrate(const double *tabA, const double *tabE, const double *tabP, int
                     if (!cand_flag[i])
                         continue;
                     if (cand_theta[i] <= th_min + simul / h)
-                        theta_g = fmax(theta_g, cand_theta[i]);
+                        theta_g = dmax(theta_g, cand_theta[i]);
                     else
                         cand_flag[i] = 0;
                 }
