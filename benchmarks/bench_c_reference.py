@@ -596,8 +596,7 @@ def garcia_case(strides: int) -> Case:
     th, dth = wl.models.GARCIA_FIXED_POINT_0009
     z0 = np.array([th, dth, 2 * th, (1 - math.cos(2 * th)) * dth])
     return Case(f"simplest walker, {strides} stride{'s' if strides > 1 else ''}",
-                simplest_walker(), z0, None,
-                (0.0, 40.0 * strides), GARCIA_TOL,
+                simplest_walker(), z0, None, (0.0, 40.0 * strides), GARCIA_TOL,
                 dict(terminal={"heelstrike": strides}, max_events=strides + 1))
 
 
@@ -608,6 +607,11 @@ def walker_cases(walker=None) -> tuple[Case, Case]:
     the one ``bench_walker.py`` uses for its variational case: from 0.1 ms after the event
     that starts the longest event-free interval of the stride, half that interval long (at
     most 0.1 s).
+
+    Parameters
+    ----------
+    walker : WalkerSystem, optional
+        The 2D walker (default: a new :func:`walkerlab.models.walker.walker_2d`).
     """
     w = walker or walker_2d()
     rec = load_gait("2d_symmetric")
