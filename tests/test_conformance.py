@@ -6,7 +6,8 @@ import pytest
 
 import walkerlab as wl
 from walkerlab.conformance import ConformanceError, check_kernels, check_monodromy
-from walkerlab.models import bouncing_ball, period_one_orbits, simplest_walker
+from walkerlab.models import (bouncing_ball, braille_printer, hopping_robot, period_one_orbits,
+                              simplest_walker)
 
 TIGHT = {"rtol": 1e-12, "atol": 1e-14}
 
@@ -29,7 +30,33 @@ def ball_case():
     return system, pmap, wl.find_periodic_orbit(pmap, x).z, x_mid, ["a", "omega", "r"]
 
 
-FACTORIES = {"simplest_walker": garcia_case, "bouncing_ball": ball_case}
+def printer_case():
+    """The unstable one-impact motion of the Braille printer, on its impact section (full
+    state: the strobe event between impacts wraps the phase, so no shift is needed)."""
+    system = braille_printer()
+    strobe = wl.PoincareMap(system, "strobe", free=("x", "v"), t_max=60, integrator=TIGHT)
+    orbit = wl.find_periodic_orbit(strobe, [-1.3019, 0.3548])
+    x = next(e.x_after for e in orbit.trajectory.events if e.name == "impact")
+    pmap = wl.PoincareMap(system, "impact", t_max=60, min_return_time=0.1, integrator=TIGHT)
+    x_mid = wl.integrate(system, x, 1.0).x
+    return system, pmap, wl.find_periodic_orbit(pmap, x).z, x_mid, ["sigma", "r", "zeta"]
+
+
+def hopper_case():
+    """The unstable period-1 hop of the robot, on its touchdown section (full state)."""
+    system = hopping_robot()
+    strobe = wl.PoincareMap(system, "strobe", free=("y", "v", "yf", "vf"),
+                            reference={"theta": 4.5}, t_max=5, integrator=TIGHT)
+    orbit = wl.find_periodic_orbit(strobe, [0.2441, -0.0539, 0.0709, -0.2066])
+    x = next(e.x_after for e in orbit.trajectory.events if e.name == "touchdown")
+    pmap = wl.PoincareMap(system, "touchdown", s0={"contact": 1}, t_max=5,
+                          min_return_time=0.01, integrator=TIGHT)
+    x_mid = orbit.x                                   # mid-flight
+    return system, pmap, wl.find_periodic_orbit(pmap, x).z, x_mid, ["ell", "k", "Fa"]
+
+
+FACTORIES = {"simplest_walker": garcia_case, "bouncing_ball": ball_case,
+             "braille_printer": printer_case, "hopping_robot": hopper_case}
 
 
 @pytest.fixture(scope="module", params=sorted(FACTORIES))

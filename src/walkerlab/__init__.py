@@ -11,7 +11,7 @@ Typical use::
     branch = wl.continuation(pmap, orbit, "gamma", ...)
 """
 
-from . import claims, errors, models, paths, sweep
+from . import claims, control, errors, models, paths, sweep
 from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, DiscreteMap,
                        LyapunovSpectrum, Map, MapEvaluation, PeriodicOrbit, PoincareMap,
                        continuation, find_periodic_orbit, iterated_map, lyapunov_spectrum,
@@ -32,7 +32,8 @@ __all__ = [
     "EventRecord", "HybridSystem", "IntegrationError", "LyapunovSpectrum", "Map",
     "MapEvaluation", "MaxStepsError", "ModelError", "NonFiniteStateError", "Parameter",
     "PeriodicOrbit", "PoincareMap", "SectionError", "StepSizeError", "Trajectory",
-    "WalkerlabError", "ZenoError", "claims", "continuation", "errors", "find_periodic_orbit",
-    "integrate", "iterated_map", "kernels", "lyapunov_spectrum", "lyapunov_spectrum_map",
-    "models", "paths", "sweep", "switch_branch", "SweepError", "__version__",
+    "WalkerlabError", "ZenoError", "claims", "continuation", "control", "errors",
+    "find_periodic_orbit", "integrate", "iterated_map", "kernels", "lyapunov_spectrum",
+    "lyapunov_spectrum_map", "models", "paths", "sweep", "switch_branch", "SweepError",
+    "__version__",
 ]

@@ -79,7 +79,9 @@ def check_kernels(system: HybridSystem, x, s=None, p=None, *, events=None,
     s, p : optional
         Discrete state and parameters.
     events : sequence of str, optional
-        Events whose gradient and reset Jacobians are checked (default: all).
+        Events whose gradient and reset Jacobians are checked (default: all). An event whose
+        function is ``nan`` at ``(x, s)`` (it cannot occur in that discrete state) is skipped;
+        check it at a state of a mode where it is defined.
     rtol : float
 
     Returns
@@ -97,8 +99,11 @@ def check_kernels(system: HybridSystem, x, s=None, p=None, *, events=None,
     if system.rhs_p is not None:
         rep.errors["rhs_p"] = _rel(system.jacobian_p(x, s, p),
                                    central_difference(lambda q: system.f(x, s, q), p))
+    defined = np.isfinite(system.h(x, s, p))
     for name in (events or system.event_names):
         i = system.event_index(name)
+        if not defined[i]:
+            continue
         if system.event_grad is not None:
             rep.errors[f"event_grad[{name}]"] = _rel(
                 system.event_gradient(i, x, s, p),

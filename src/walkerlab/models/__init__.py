@@ -2,11 +2,16 @@
 
 - :func:`simplest_walker`: Garcia et al. (1998), the validation walker;
 - :func:`bouncing_ball`: a ball on a vibrating table, an impacting system with analytic
-  period-1 orbits and multipliers.
+  period-1 orbits and multipliers;
+- :func:`braille_printer`: a driven print hammer against a movable platen (paper 5);
+- :func:`hopping_robot`: a body and a foot on a driven leg spring, hopping on the ground
+  (paper 5).
 """
 
 from .bouncing_ball import bouncing_ball, impact_map_jacobian, period_one_orbits
+from .braille_printer import braille_printer
 from .garcia import GARCIA_FIXED_POINT_0009, simplest_walker
+from .hopping_robot import hopping_contact, hopping_robot
 
-__all__ = ["GARCIA_FIXED_POINT_0009", "bouncing_ball", "impact_map_jacobian",
-           "period_one_orbits", "simplest_walker"]
+__all__ = ["GARCIA_FIXED_POINT_0009", "bouncing_ball", "braille_printer", "hopping_contact",
+           "hopping_robot", "impact_map_jacobian", "period_one_orbits", "simplest_walker"]
