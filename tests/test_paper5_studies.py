@@ -1,0 +1,45 @@
+"""The paper-5 studies stored in data/cache: each one's stored result exists for the current
+code, and a few points of each are recomputed here and match; the chapter's set-ups."""
+
+import numpy as np
+import pytest
+
+from walkerlab import control as C
+from walkerlab.results import cache_path
+from walkerlab.studies import paper5
+
+
+@pytest.mark.parametrize("name", sorted(paper5.STUDIES))
+def test_every_study_is_stored_for_the_current_code(name):
+    fn, inputs = paper5.STUDIES[name]
+    key = dict(inputs, _depends=paper5._inputs_digest(fn))
+    assert cache_path(name, key).is_file(), (
+        f"{name} is not stored for the current code; run "
+        f".venv/bin/python -m walkerlab.studies.paper5 {name}")
+
+
+def test_set_ups_find_the_chapter_motions():
+    pr = paper5.printer()
+    assert pr.stable.stable and pr.unstable.n_unstable == 1
+    h20, h26 = paper5.hopper(20.0), paper5.hopper(26.5)
+    assert h20.orbit.stable and h26.orbit.multipliers[0].real < -1
+
+
+def test_points_of_the_stored_basins_are_recomputed():
+    pb = paper5.run("paper5-printer-basins")
+    pr = paper5.printer()
+    law = C.place_multipliers(pr.cmap.linearise(pr.unstable), [0.3, -0.2], limit=0.02)
+    grid = np.array(pb["controlled"]["limit 0.02"])
+    n = grid.shape[0]
+    for r, c in ((n // 2, n // 2), (0, 0), (n - 1, n // 3)):
+        fresh = C.basin_of_attraction(pr.cmap, law, ("x", "v"), ([pb["x"][c]], [pb["v"][r]]),
+                                      cycles=80, tol=1e-6, escape=10.0)
+        assert bool(fresh.converged[0, 0]) == bool(grid[r, c])
+    hb = paper5.run("paper5-hopper-basins")
+    h26 = paper5.hopper(26.5)
+    law = C.place_multipliers(h26.cmap.linearise(h26.orbit), [0.3, -0.2, 0.1], limit=0.01)
+    grid = np.array(hb["controlled"]["limit 0.01"])
+    r, c = grid.shape[0] // 2, grid.shape[1] // 2
+    fresh = C.basin_of_attraction(h26.cmap, law, ("y", "v"), ([hb["y"][c]], [hb["v"][r]]),
+                                  cycles=80, tol=1e-6, escape=1.0)
+    assert bool(fresh.converged[0, 0]) == bool(grid[r, c]) and grid[r, c]
