@@ -246,7 +246,6 @@ class ControlledMap:
                                  "coordinate must be one of the states the map holds fixed")
             self.dep = dep
             self._map = _poincare_map_on(pmap, np.append(pmap.free, dep))
-        self._rows = np.arange(self.dim)
 
     def lift(self, z, u_prev: float | None = None) -> np.ndarray:
         """Map coordinates of the start of a return (plus the section coordinate, solved
@@ -301,7 +300,7 @@ class ControlledMap:
             phase is brought back), so that a periodic orbit is a fixed point.
         """
         ev = self._map.evaluate(self.lift(z, u_prev), self.parameters(u))
-        image = ev.image[self._rows] - self.shift
+        image = ev.image[:self.dim] - self.shift
         return (image, ev) if full else image
 
     def linearise(self, orbit: PeriodicOrbit | np.ndarray) -> ControlLinearisation:
@@ -317,8 +316,9 @@ class ControlledMap:
         w = self.lift(z)
         ev = self._map.evaluate(w, self.parameters(self.u_nominal), jacobian=True,
                                 params=(self.parameter,))
-        A = ev.jacobian[np.ix_(self._rows, self._rows)]
-        b = ev.param_jacobian[self._rows, 0]
+        n = self.dim
+        A = ev.jacobian[:n, :n]
+        b = ev.param_jacobian[:n, 0]
         if self.dep is None:
             b_prev = np.zeros(self.dim)
         else:
@@ -330,7 +330,7 @@ class ControlledMap:
             sec = self.pmap.section_index
             hx = self.system.event_gradient(sec, x, s, p)
             hu = self.system.event_gradient_p(sec, x, s, p)[self.parameter_idx]
-            column = ev.jacobian[self._rows, self.dim]
+            column = ev.jacobian[:n, n]
             A = A - np.outer(column, hx[self.pmap.free]) / hx[self.dep]
             b_prev = -column * hu / hx[self.dep]
         return ControlLinearisation(A, b, b_prev, z.copy(), self.u_nominal, self.parameter,

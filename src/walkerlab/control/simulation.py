@@ -14,6 +14,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..analysis.orbits import multipliers_of
 from ..errors import ModelError, WalkerlabError
 from ..numerics import central_difference
 from .discontinuity import ControlledMap, FeedbackLaw
@@ -149,9 +150,7 @@ def measure_multipliers(cmap: ControlledMap, law: FeedbackLaw) -> tuple[np.ndarr
 
     w0 = np.append(law.z_ref, law.u_ref) if augmented else law.z_ref.copy()
     J = central_difference(closed_loop, w0)
-    vals = np.linalg.eigvals(J)
-    order = np.lexsort((np.angle(vals), -np.round(np.abs(vals), 12)))
-    return vals[order], J
+    return multipliers_of(J)[0], J
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ section acts on the next impact only (the set-up in which the controlled Jacobia
 :mod:`walkerlab.control` needs no hidden state).
 
 For ``σ > 0`` (the platen beyond the hammer's rest position) a one-impact-per-period motion
-exists for gaps up to a saddle-node (fold) value, on two branches: a stable one (larger
+exists for gaps up to a saddle-node (fold) value (σ ≈ 0.597 at the defaults), on two branches: a stable one (larger
 amplitude) and an unstable one, close to each other near the fold — the two periodic motions
 the chapter stabilises, destabilises and switches between.
 """

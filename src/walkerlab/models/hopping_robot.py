@@ -207,8 +207,8 @@ def hopping_robot(M: float = 1.0, m: float = 0.2, k: float = 1000.0, c: float = 
     """
     src = ("chosen here because the thesis gives no values: a 1 kg laboratory hopper with "
            "a light foot and a stiff leg")
-    drive = ("chosen here: a drive just strong enough to lift the robot off, at a rhythm "
-             "that gives one hop per actuator cycle")
+    drive = ("chosen here: a drive that lifts the robot off (its weight (M + m) g is 11.8 N) "
+             "with one hop per actuator cycle; the period-1 hop doubles at 24.7 rad/s")
     return HybridSystem(
         name="hopping_robot",
         states=("y", "v", "yf", "vf", "theta"),
