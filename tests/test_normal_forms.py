@@ -1,0 +1,202 @@
+"""Centre-manifold reduction by the finite differences of thesis appendix B: the stencils
+against closed-form derivatives, the thesis' Example 2, maps built with a known invariant
+manifold and reduced map (parameter-dependent unfoldings, a non-orthogonal splitting, a
+rotated frame, a two-dimensional centre) and the typed errors."""
+
+import math
+
+import numpy as np
+import pytest
+
+import walkerlab as wl
+from walkerlab.analysis.normal_forms import centre_manifold, monomials, taylor_coefficients
+
+
+def test_monomials_are_complete_and_ordered():
+    assert monomials(2, 2) == [(2, 0), (1, 1), (0, 2)]
+    assert len(monomials(3, 3)) == 10
+    assert all(sum(e) == 3 for e in monomials(3, 3))
+
+
+def _smooth(v):
+    x, y = v
+    return np.array([np.exp(x) * np.sin(2 * y) + x ** 3, np.cos(x + y)])
+
+
+def _exact(alpha):
+    """Closed-form derivatives of _smooth at 0."""
+    a, b = alpha
+    # d^a/dx^a exp(x) = 1; d^b/dy^b sin(2y) at 0 = 2^b sin(b pi/2)
+    first = 2.0 ** b * math.sin(b * math.pi / 2) + (6.0 if alpha == (3, 0) else 0.0)
+    second = math.cos((a + b) * math.pi / 2)
+    return np.array([first, second])
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3])
+def test_taylor_coefficients_match_closed_forms_with_honest_error_estimates(degree):
+    tc = taylor_coefficients(_smooth, 2, degree, [0.2, 0.2], levels=4)
+    for j, alpha in enumerate(tc.monomials):
+        exact = _exact(alpha) / float(np.prod([math.factorial(a) for a in alpha]))
+        err = np.abs(tc.values[:, j] - exact)
+        assert np.all(err < 1e-7), (alpha, err)
+        assert np.all(err <= 10 * tc.errors[:, j] + 1e-10), (alpha, err, tc.errors[:, j])
+
+
+def test_richardson_extrapolation_beats_plain_central_differences():
+    plain = taylor_coefficients(_smooth, 2, 3, [0.05, 0.05], levels=1)
+    rich = taylor_coefficients(_smooth, 2, 3, [0.2, 0.2], levels=4)
+    for j, alpha in enumerate(plain.monomials):
+        exact = _exact(alpha) / float(np.prod([math.factorial(a) for a in alpha]))
+        e_plain = np.max(np.abs(plain.values[:, j] - exact))
+        e_rich = np.max(np.abs(rich.values[:, j] - exact))
+        assert e_rich < e_plain / 100 or e_plain < 1e-9, (alpha, e_plain, e_rich)
+    # second-order convergence of the plain stencils: halving h divides the error by ~4
+    tab = rich.tables[rich.monomials.index((2, 1))]
+    exact = _exact((2, 1))
+    e = [np.max(np.abs(tab[i, 0] - exact)) for i in range(3)]
+    assert 3.5 < e[0] / e[1] < 4.5 and 3.5 < e[1] / e[2] < 4.5
+
+
+def example2(mu):
+    return wl.DiscreteMap(lambda z, p: np.array([z[0] + z[0] * z[1], p[0] * z[1] - z[0] ** 2]),
+                          2, {"mu": mu}, name="thesis example 2")
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.5, 0.8])
+def test_thesis_example_2_centre_manifold_and_reduced_map(mu):
+    cm = centre_manifold(example2(mu), [0.0, 0.0], order=3, steps=[0.1], levels=3)
+    assert np.allclose(cm.centre_multipliers, [1.0])
+    assert np.allclose(cm.V_c[:, 0], [1.0, 0.0])
+    # reduced map x' = x + x^3/(mu - 1) + O(x^4)
+    assert abs(cm.coefficient((1,))[0] - 1.0) < 1e-10
+    assert abs(cm.coefficient((2,))[0]) < 1e-10
+    assert abs(cm.coefficient((3,))[0] - 1.0 / (mu - 1.0)) < 1e-8
+    # centre manifold y = x^2/(mu - 1) + 0 x^3 + O(x^4)
+    assert abs(cm.manifold[(2,)][1] - 1.0 / (mu - 1.0)) < 1e-8
+    assert abs(cm.manifold[(3,)][1]) < 1e-8
+    assert np.allclose(cm.manifold_point([0.1]), [0.1, 0.01 / (mu - 1.0)], atol=1e-9)
+
+
+A_CUBIC, KAPPA, LAM_H = 0.3, 0.7, 0.4
+
+
+def g_true(u, e1, e2):
+    """A two-parameter unfolding: fold (e1) and multiplier shift (e2), non-polynomial."""
+    return u + e1 + e2 * u + np.sin(u) - u - u ** 2 + A_CUBIC * u ** 3
+
+
+def phi_true(u, e1, e2):
+    """The invariant manifold w = phi(u, mu) (tangent at the origin, moves with e1)."""
+    return 0.5 * e1 + 2 * (1 - np.cos(u)) + u * e2 + 0.5 * u ** 3 - 0.3 * e1 * u
+
+
+def constructed_map(kappa=KAPPA, Q=None):
+    """u' = g + kappa (w - phi), w' = LAM_H (w - phi) + phi(u'): w = phi is invariant and
+    carries u' = g; in the frame z = Q (u, w)."""
+    Q = np.eye(2) if Q is None else Q
+
+    def step(z, p):
+        u, w = Q.T @ z
+        e1, e2 = p
+        u1 = g_true(u, e1, e2) + kappa * (w - phi_true(u, e1, e2))
+        w1 = LAM_H * (w - phi_true(u, e1, e2)) + phi_true(u1, e1, e2)
+        return Q @ np.array([u1, w1])
+    return wl.DiscreteMap(step, 2, {"e1": 0.0, "e2": 0.0}, name="constructed")
+
+
+def test_known_manifold_and_reduced_map_with_two_unfolding_parameters():
+    cm = centre_manifold(constructed_map(kappa=0.0), [0.0, 0.0], ["e1", "e2"], order=3,
+                         steps=[0.1, 0.1, 0.1], levels=4)
+    g = {(1, 0, 0): 1.0, (0, 1, 0): 1.0, (1, 0, 1): 1.0, (2, 0, 0): -1.0,
+         (3, 0, 0): A_CUBIC - 1.0 / 6.0}
+    for e in monomials(3, 1) + monomials(3, 2) + monomials(3, 3):
+        val, err = cm.coefficient(e, error=True)
+        assert abs(val[0] - g.get(e, 0.0)) < 1e-7, (e, val)
+        assert err[0] < 1e-6
+    h = {(0, 1, 0): 0.5, (2, 0, 0): 1.0, (1, 0, 1): 1.0, (3, 0, 0): 0.5, (1, 1, 0): -0.3}
+    for e, c in cm.manifold.items():
+        assert abs(c[1] - h.get(e, 0.0)) < 1e-7 and abs(c[0]) < 1e-12, (e, c)
+    # predicted multiplier of the reduced map: g_u + g_{u e2} e2 (exact to this order)
+    assert abs(cm.reduced_jacobian([0.0], [0.0, 0.02])[0, 0] - 1.02) < 1e-7
+
+
+def test_fixed_points_of_the_reduced_map_match_newton_on_the_full_map():
+    fmap = constructed_map()
+    cm = centre_manifold(fmap, [0.0, 0.0], ["e1", "e2"], order=3, steps=[0.1, 0.1, 0.1])
+    errors = []
+    for e1 in (1e-3, 2.5e-4):                        # two fixed points near u = +-sqrt(e1)
+        pred = cm.fixed_points([e1, 0.0])
+        pred = pred[np.abs(pred) < 0.2]
+        assert pred.size == 2 and pred[0] < 0 < pred[1]
+        err = 0.0
+        for u in pred:
+            z = cm.manifold_point([u], [e1, 0.0])
+            orbit = wl.find_periodic_orbit(fmap, z, {"e1": e1}, tol=1e-14)
+            err = max(err, np.max(np.abs(orbit.z - z)))
+            lam = cm.reduced_jacobian([u], [e1, 0.0])[0, 0]
+            slow = orbit.multipliers[np.argmin(np.abs(orbit.multipliers - 1))]
+            assert abs(lam - slow) < 10 * abs(u) ** 3, (u, lam, slow)
+            assert np.sign(lam - 1) == -np.sign(u)       # the fold's stable and unstable sides
+        errors.append(err)
+    # a degree-3 reduction misses O(u^4) in g; near the fold the fixed point moves by O(u^3)
+    assert errors[0] < 10 * 1e-3 ** 1.5 and errors[0] / errors[1] > 5, errors
+
+
+def test_invariance_in_a_rotated_frame_with_a_skew_splitting():
+    th = 0.6
+    Q = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    fmap = constructed_map(kappa=KAPPA, Q=Q)
+    cm = centre_manifold(fmap, [0.0, 0.0], ["e1", "e2"], order=3, steps=[0.1, 0.1, 0.1])
+    assert abs(cm.centre_multipliers[0] - 1.0) < 1e-8       # Jacobian by differences
+    manifold_err, step_err = [], []
+    for s in (0.04, 0.02):
+        mu = np.array([2e-3, -1e-2]) * (s / 0.04) ** 2     # parameters scale like u^2
+        m_err = i_err = 0.0
+        for u in (s, -s):
+            z = cm.manifold_point([u], mu)
+            uu, ww = Q.T @ z
+            m_err = max(m_err, abs(ww - phi_true(uu, *mu)))  # on w = phi(u, mu)
+            pred = cm.manifold_point(cm.reduced_map([u], mu), mu)
+            i_err = max(i_err, np.max(np.abs(fmap(z, mu) - pred)))   # invariance
+        manifold_err.append(m_err)
+        step_err.append(i_err)
+    # both are truncation errors of degree 4: halving the amplitude divides them by ~16
+    for e in (manifold_err, step_err):
+        assert e[0] < 5e-5 and e[0] / e[1] > 10, e
+
+
+def test_two_dimensional_centre_of_two_uncoupled_example_2_maps():
+    def step(z, p):
+        x1, y1, x2, y2 = z
+        return np.array([x1 + x1 * y1, 0.5 * y1 - x1 ** 2, x2 + x2 * y2, 0.2 * y2 - x2 ** 2])
+    cm = centre_manifold(wl.DiscreteMap(step, 4, {}), np.zeros(4), order=3, steps=[0.1, 0.1],
+                         normalize=[0, 2])
+    assert cm.n_centre == 2
+    assert np.allclose(cm.reduced[(3, 0)], [1 / (0.5 - 1), 0.0], atol=1e-8)
+    assert np.allclose(cm.reduced[(0, 3)], [0.0, 1 / (0.2 - 1)], atol=1e-8)
+    assert np.allclose(cm.reduced[(2, 1)], 0.0, atol=1e-8)
+    assert np.allclose(cm.manifold[(2, 0)], [0, 1 / (0.5 - 1), 0, 0], atol=1e-8)
+
+
+def test_round_trip_through_json_data():
+    cm = centre_manifold(example2(0.5), [0.0, 0.0], order=3, steps=[0.1])
+    back = wl.CentreManifold.from_dict(cm.as_dict())
+    assert back.reduced.keys() == cm.reduced.keys()
+    assert np.allclose(back.reduced_map([0.1]), cm.reduced_map([0.1]))
+    assert np.allclose(back.manifold_point([0.1]), cm.manifold_point([0.1]))
+
+
+def test_typed_errors_tell_what_to_change():
+    with pytest.raises(wl.ModelError, match="not a fixed point"):
+        centre_manifold(example2(0.5), [0.1, 0.0])
+    hyperbolic = wl.DiscreteMap(lambda z, p: 0.5 * z, 2, {})
+    with pytest.raises(wl.ModelError, match="centre=<count>"):
+        centre_manifold(hyperbolic, [0.0, 0.0])
+    resonant = wl.DiscreteMap(lambda z, p: np.array([0.9 * z[0], 0.81 * z[1] + z[0] ** 2]),
+                              2, {})
+    with pytest.raises(wl.ModelError, match="resonance"):
+        centre_manifold(resonant, [0.0, 0.0], centre=1, order=2)
+    with pytest.raises(wl.ModelError, match="steps needs"):
+        centre_manifold(example2(0.5), [0.0, 0.0], steps=[0.1, 0.1])
+    with pytest.raises(wl.ModelError, match="order"):
+        centre_manifold(example2(0.5), [0.0, 0.0], order=4)
