@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import walkerlab as wl
-from walkerlab.analysis.normal_forms import centre_manifold, monomials, taylor_coefficients
+from walkerlab.analysis.normal_forms import (centre_manifold, monomials, observed_order,
+                                             taylor_coefficients)
 
 
 def test_monomials_are_complete_and_ordered():
@@ -200,3 +201,43 @@ def test_typed_errors_tell_what_to_change():
         centre_manifold(example2(0.5), [0.0, 0.0], steps=[0.1, 0.1])
     with pytest.raises(wl.ModelError, match="order"):
         centre_manifold(example2(0.5), [0.0, 0.0], order=4)
+
+
+def conjugated_example2(mu, a=0.5, b=0.3):
+    """Example 2 seen through the diffeomorphism Psi = S2 o S1 (tangent to the identity at
+    the origin): S1 (x, y) = (x, y + b (1 - cos x)), S2 (x, y) = (x + a sin(y)^2, y)."""
+    def psi(z):
+        x, y = z[0], z[1] + b * (1 - np.cos(z[0]))
+        return np.array([x + a * np.sin(y) ** 2, y])
+
+    def psi_inv(z):
+        x, y = z[0] - a * np.sin(z[1]) ** 2, z[1]
+        return np.array([x, y - b * (1 - np.cos(x))])
+
+    def step(z, p):
+        x, y = psi_inv(z)
+        return psi(np.array([x + x * y, p[0] * y - x ** 2]))
+    return wl.DiscreteMap(step, 2, {"mu": mu}, name="conjugated example 2")
+
+
+def test_reduced_cubic_coefficient_is_invariant_under_a_nonlinear_change_of_coordinates():
+    mu = 0.5
+    cm = centre_manifold(conjugated_example2(mu), [0.0, 0.0], order=3, steps=[0.1], levels=4,
+                         normalize=0)
+    assert abs(cm.coefficient((2,))[0]) < 1e-8
+    assert abs(cm.coefficient((3,))[0] - 1.0 / (mu - 1.0)) < 1e-7
+    # and the finite differences converged from above (a non-polynomial composite map)
+    tab = cm.taylor[2].tables[0]
+    raw = np.abs(cm.W_c[:, 0] @ tab[:, 0].T / 6 - 1.0 / (mu - 1.0))
+    assert raw[0] > raw[1] > raw[2] > raw[3] and raw[0] > 1e-4
+
+
+def test_observed_order_is_two_for_smooth_maps_and_negative_for_a_corner():
+    tc = taylor_coefficients(_smooth, 2, 3, [0.2, 0.2], levels=4)
+    orders = observed_order(tc.tables[tc.monomials.index((2, 1))])
+    assert np.all(np.abs(orders - 2) < 0.2), orders
+    # an odd function with a u|u| term (two events coinciding at the origin): order -1
+    corner = taylor_coefficients(lambda v: np.array([v[0] + 0.1 * v[0] * abs(v[0]) + v[0] ** 3]),
+                                 1, 3, [0.1], levels=4)
+    orders = observed_order(corner.tables[0])
+    assert np.all(np.abs(orders + 1) < 0.05), orders

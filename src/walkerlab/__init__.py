@@ -15,8 +15,8 @@ from . import claims, control, errors, models, paths, sweep
 from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreManifold,
                        DiscreteMap, LyapunovSpectrum, Map, MapEvaluation, PeriodicOrbit,
                        PoincareMap, centre_manifold, continuation, find_periodic_orbit,
-                       iterated_map, lyapunov_spectrum, lyapunov_spectrum_map, switch_branch,
-                       taylor_coefficients)
+                       iterated_map, lyapunov_spectrum, lyapunov_spectrum_map, observed_order,
+                       switch_branch, taylor_coefficients)
 from .claims import ClaimRecorder
 from .errors import (ClaimError, ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
@@ -29,7 +29,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold", "ClaimError",
-    "ClaimRecorder", "centre_manifold", "taylor_coefficients",
+    "ClaimRecorder", "centre_manifold", "observed_order", "taylor_coefficients",
     "ContinuationError", "ConvergenceError", "DiscreteMap", "Event", "EventError", "EventLog",
     "EventRecord", "HybridSystem", "IntegrationError", "LyapunovSpectrum", "Map",
     "MapEvaluation", "MaxStepsError", "ModelError", "NonFiniteStateError", "Parameter",

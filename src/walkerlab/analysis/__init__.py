@@ -5,7 +5,7 @@ from .continuation import (Bifurcation, Branch, BranchPoint, BranchRecord, conti
 from .lyapunov import LyapunovSpectrum, lyapunov_spectrum, lyapunov_spectrum_map
 from .maps import DiscreteMap, Map, MapEvaluation
 from .normal_forms import (CentreManifold, TaylorCoefficients, centre_manifold,
-                           taylor_coefficients)
+                           observed_order, taylor_coefficients)
 from .orbits import PeriodicOrbit, find_periodic_orbit, multipliers_of
 from .poincare import PoincareMap
 
@@ -13,4 +13,4 @@ __all__ = ["Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifo
            "DiscreteMap", "LyapunovSpectrum", "Map", "MapEvaluation", "PeriodicOrbit",
            "PoincareMap", "TaylorCoefficients", "centre_manifold", "continuation",
            "find_periodic_orbit", "iterated_map", "lyapunov_spectrum", "lyapunov_spectrum_map",
-           "multipliers_of", "switch_branch", "taylor_coefficients"]
+           "multipliers_of", "observed_order", "switch_branch", "taylor_coefficients"]

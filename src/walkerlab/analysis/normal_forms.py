@@ -59,8 +59,8 @@ from scipy.linalg import schur, solve_sylvester
 from ..errors import ModelError
 from .maps import Map
 
-__all__ = ["monomials", "TaylorCoefficients", "taylor_coefficients", "CentreManifold",
-           "centre_manifold"]
+__all__ = ["monomials", "TaylorCoefficients", "taylor_coefficients", "observed_order",
+           "CentreManifold", "centre_manifold"]
 
 #: one-dimensional central stencils: derivative order -> [(offset in steps, weight)], to be
 #: divided by h^order
@@ -199,6 +199,34 @@ def taylor_coefficients(fun, m: int, degree: int, steps, *, levels: int = 3,
         tables.append(tab)
     return TaylorCoefficients(degree, monos, np.stack(values, axis=1), np.stack(errors, axis=1),
                               tables, level_steps, len(cache) - before)
+
+
+def observed_order(table) -> np.ndarray:
+    """Observed order of convergence of the plain (first-column) estimates of a Richardson
+    tableau: ``log2(|D(h) − D(h/2)| / |D(h/2) − D(h/4)|)`` for each consecutive triple of
+    levels (max-norm over components).
+
+    About 2 for the central stencils on a smooth function. Much less — in particular a
+    *negative* order, the estimates growing as the step shrinks — means the function is not
+    smooth enough at the origin for this derivative (for an odd map with a ``u|u|`` term, as
+    a return map has when two events coincide at the fixed point, the third-derivative
+    estimates grow like ``1/h``: order −1), or that rounding dominates; the coefficient is
+    then not a Taylor coefficient, whatever its error estimate says.
+
+    Parameters
+    ----------
+    table : array-like, shape (levels, levels) or (levels, levels, n)
+        A tableau from :attr:`TaylorCoefficients.tables` (or its projection).
+
+    Returns
+    -------
+    ndarray, shape (levels − 2,)
+    """
+    tab = np.asarray(table, dtype=float)
+    col = tab[:, 0].reshape(tab.shape[0], -1)
+    d = np.max(np.abs(np.diff(col, axis=0)), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.log2(d[:-1] / d[1:])
 
 
 # ---- truncated polynomials in (u, mu) with vector coefficients -------------------------------
@@ -343,10 +371,15 @@ class CentreManifold:
                     J[:, i] += e[i] * c * float(np.prod(v ** de))
         return J
 
-    def fixed_points(self, mu=None) -> np.ndarray:
-        """Real fixed points ``u = g(u, μ)`` of a one-dimensional reduced map (roots of a
-        polynomial of degree :attr:`order`), sorted; only those the truncation describes
-        are meaningful (small ``|u|``)."""
+    def fixed_points(self, mu=None, *, sign: float = 1.0) -> np.ndarray:
+        """Real solutions of ``g(u, μ) = sign · u`` for a one-dimensional reduced map (roots
+        of a polynomial of degree :attr:`order`), sorted; only small ``|u|`` are within the
+        truncation's reach.
+
+        ``sign = 1`` gives the fixed points. ``sign = −1`` gives the points sent to their
+        negatives: when the map is a symmetry-reduced map whose symmetry acts as ``u → −u``
+        (a walker's half map with the mirror, which flips the heading), these are the fixed
+        points of the unreduced map (gaits that keep a heading ``u ≠ 0``)."""
         if self.n_centre != 1:
             raise ModelError("fixed_points is implemented for a one-dimensional centre "
                              "manifold; use reduced_map with a root finder otherwise")
@@ -355,11 +388,11 @@ class CentreManifold:
         poly = np.zeros(self.order + 1)            # coefficient of u^k at index k
         for e, c in self.reduced.items():
             poly[e[0]] += float(c[0]) * float(np.prod(mu ** np.asarray(e[1:], dtype=float)))
-        poly[1] -= 1.0
+        poly[1] -= float(sign)
         nz = np.flatnonzero(np.abs(poly) > 0)
         if not nz.size:
-            raise ModelError("the reduced map is the identity to this order: every point is "
-                             "fixed")
+            raise ModelError("the reduced map is sign * identity to this order: every point "
+                             "is a solution")
         roots = np.roots(poly[:nz[-1] + 1][::-1])
         return np.sort(roots[np.abs(roots.imag) <= 1e-10 * np.maximum(1.0, np.abs(roots))].real)
 
