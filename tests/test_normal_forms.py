@@ -58,9 +58,7 @@ def test_richardson_extrapolation_beats_plain_central_differences():
     assert 3.5 < e[0] / e[1] < 4.5 and 3.5 < e[1] / e[2] < 4.5
 
 
-def example2(mu):
-    return wl.DiscreteMap(lambda z, p: np.array([z[0] + z[0] * z[1], p[0] * z[1] - z[0] ** 2]),
-                          2, {"mu": mu}, name="thesis example 2")
+example2 = wl.models.thesis_example2
 
 
 @pytest.mark.parametrize("mu", [0.2, 0.5, 0.8])
@@ -203,26 +201,9 @@ def test_typed_errors_tell_what_to_change():
         centre_manifold(example2(0.5), [0.0, 0.0], order=4)
 
 
-def conjugated_example2(mu, a=0.5, b=0.3):
-    """Example 2 seen through the diffeomorphism Psi = S2 o S1 (tangent to the identity at
-    the origin): S1 (x, y) = (x, y + b (1 - cos x)), S2 (x, y) = (x + a sin(y)^2, y)."""
-    def psi(z):
-        x, y = z[0], z[1] + b * (1 - np.cos(z[0]))
-        return np.array([x + a * np.sin(y) ** 2, y])
-
-    def psi_inv(z):
-        x, y = z[0] - a * np.sin(z[1]) ** 2, z[1]
-        return np.array([x, y - b * (1 - np.cos(x))])
-
-    def step(z, p):
-        x, y = psi_inv(z)
-        return psi(np.array([x + x * y, p[0] * y - x ** 2]))
-    return wl.DiscreteMap(step, 2, {"mu": mu}, name="conjugated example 2")
-
-
 def test_reduced_cubic_coefficient_is_invariant_under_a_nonlinear_change_of_coordinates():
     mu = 0.5
-    cm = centre_manifold(conjugated_example2(mu), [0.0, 0.0], order=3, steps=[0.1], levels=4,
+    cm = centre_manifold(wl.models.conjugated_example2(mu), [0.0, 0.0], order=3, steps=[0.1], levels=4,
                          normalize=0)
     assert abs(cm.coefficient((2,))[0]) < 1e-8
     assert abs(cm.coefficient((3,))[0] - 1.0 / (mu - 1.0)) < 1e-7

@@ -5,13 +5,17 @@
   period-1 orbits and multipliers;
 - :func:`braille_printer`: a driven print hammer against a movable platen (paper 5);
 - :func:`hopping_robot`: a body and a foot on a driven leg spring, hopping on the ground
-  (paper 5).
+  (paper 5);
+- :func:`thesis_example2`, :func:`conjugated_example2`: maps (not flows) with known centre
+  manifolds (thesis Example 2).
 """
 
 from .bouncing_ball import bouncing_ball, impact_map_jacobian, period_one_orbits
 from .braille_printer import braille_printer
+from .example_maps import conjugated_example2, thesis_example2
 from .garcia import GARCIA_FIXED_POINT_0009, simplest_walker
 from .hopping_robot import hopping_contact, hopping_robot
 
-__all__ = ["GARCIA_FIXED_POINT_0009", "bouncing_ball", "braille_printer", "hopping_contact",
-           "hopping_robot", "impact_map_jacobian", "period_one_orbits", "simplest_walker"]
+__all__ = ["GARCIA_FIXED_POINT_0009", "bouncing_ball", "braille_printer", "conjugated_example2",
+           "hopping_contact", "hopping_robot", "impact_map_jacobian", "period_one_orbits",
+           "simplest_walker", "thesis_example2"]

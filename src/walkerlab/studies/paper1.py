@@ -8,7 +8,6 @@ Every function returns JSON-ready data; the chapter stores them with
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 import numpy as np
@@ -21,6 +20,7 @@ from ..hybrid.integrate import integrate
 from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
 from ..reference_gaits import embed_2d_state
 from ..results import cached, to_jsonable
+from . import compute_studies, studies_main
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "quasiperiodic_section", "quasiperiodic_gait", "hip_track", "gait_classification",
@@ -282,17 +282,12 @@ def run(name: str) -> dict:
 
 
 def compute_all(names=None) -> None:
-    for name in names or STUDIES:
-        res = run(name)
-        when = "from the cache" if res["_from_cache"] else f"computed in {res['_seconds']:.0f} s"
-        print(f"{name}: {when}", flush=True)
+    """Compute (or load) the studies, by default all of them in table order."""
+    compute_studies(run, names or list(STUDIES))
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description="compute and cache the paper-1 studies")
-    parser.add_argument("names", nargs="*", help=f"studies (default all): {', '.join(STUDIES)}")
-    compute_all(parser.parse_args(argv).names)
-    return 0
+    return studies_main(run, STUDIES, "compute and cache the paper-1 studies", argv)
 
 
 if __name__ == "__main__":
