@@ -1,0 +1,85 @@
+"""The walker map of the paper-2 chapter (FootWidthMap) and the paper-2 studies stored in
+data/cache: each stored result exists for the current code and data, and one point of the
+width scan is recomputed here and matches."""
+
+import numpy as np
+import pytest
+
+import walkerlab as wl
+from walkerlab.foot_width import FootWidthMap
+from walkerlab.models.walker import walker_2d
+from walkerlab.results import cache_path, to_jsonable
+from walkerlab.studies import paper2
+
+
+@pytest.fixture(scope="module")
+def half():
+    return paper2.gait_map(1.0)
+
+
+def test_the_2d_gait_is_a_fixed_point_for_every_foot_width(half):
+    fmap, z0 = half
+    for eps in (0.05, 1.0 / 0.84, 5.0):
+        assert np.max(np.abs(fmap(z0, (eps, 0.0)) - z0)) < 1e-8
+
+
+def test_coordinates_round_trip_and_the_swing_foot_anchors_are_dead(half):
+    fmap, z0 = half
+    rng = np.random.default_rng(3)
+    z = z0 + 1e-3 * rng.standard_normal(z0.size)
+    p = (0.5, 0.0)
+    x = fmap.full_state(z, p)
+    assert np.max(np.abs(fmap.coordinates_of(x, p) - z)) < 1e-14
+    # the map ignores the left (swing) foot's anchors: moving them changes nothing
+    other = FootWidthMap(fmap.walker, x + np.where(
+        np.isin(np.arange(x.size), [fmap.walker.anchor_index("L", j) + c for j in range(2)
+                                    for c in range(2)]), 0.3, 0.0))
+    assert np.max(np.abs(other(z, p) - fmap(z, p))) < 1e-12
+
+
+def test_the_sagittal_reflection_is_a_symmetry_and_the_mirror_flips_the_heading(half):
+    fmap, z0 = half
+    P = fmap.sagittal_reflection()
+    assert np.allclose(P @ P, np.eye(fmap.dim))
+    iq5 = fmap.coordinate_names.index("q5")
+    z = z0.copy()
+    z[iq5] = 0.05
+    p = (1.0, 0.0)
+    a, b = fmap(P @ z, p), P @ fmap(z, p)
+    assert np.max(np.abs(a - b)) < 1e-9
+    assert abs(fmap(z, p)[iq5] + 0.05) < 1e-3          # neutral heading, flipped by the mirror
+
+
+def test_asymmetry_breaks_the_symmetry_and_bad_inputs_raise(half):
+    fmap, z0 = half
+    assert np.max(np.abs(fmap(z0, (1.0, 0.01)) - z0)) > 1e-6
+    with pytest.raises(wl.ModelError, match="singular"):
+        fmap(z0, (0.0, 0.0))
+    with pytest.raises(wl.ModelError, match="extended 2D walker"):
+        FootWidthMap(walker_2d(), np.zeros(walker_2d().n))
+
+
+def test_lateral_block_jacobian_matches_the_full_jacobian(half):
+    fmap, z0 = half
+    p = (1.0 / 0.84, 0.0)
+    full = fmap.evaluate(z0, p, jacobian=True).jacobian
+    _, lateral = paper2.lateral_multipliers(fmap, full)
+    block = np.linalg.eigvals(paper2.lateral_jacobian(fmap, z0, p))
+    assert np.max(np.abs(np.sort_complex(block) - np.sort_complex(lateral))) < 1e-6
+
+
+@pytest.mark.parametrize("name", sorted(paper2.STUDIES))
+def test_every_study_is_stored_for_the_current_code_and_data(name):
+    fn, inputs = paper2.STUDIES[name]
+    key = dict(inputs, _depends=paper2._digest(fn))
+    assert cache_path(name, key).is_file(), (
+        f"{name} is not stored for the current code; run "
+        f".venv/bin/python -m walkerlab.studies.paper2 {name}")
+
+
+def test_one_point_of_the_width_scan_is_recomputed():
+    stored = paper2.run("paper2-widths")
+    row = next(r for r in stored["rows"] if r["foot_half_width"] == 0.84)
+    fresh = to_jsonable(paper2.width_scan(widths=(0.84,))["rows"][0])
+    assert abs(fresh["slow"] - row["slow"]) < 1e-9
+    assert np.allclose(fresh["lateral"], row["lateral"], atol=1e-9)
