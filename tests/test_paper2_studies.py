@@ -83,3 +83,14 @@ def test_one_point_of_the_width_scan_is_recomputed():
     fresh = to_jsonable(paper2.width_scan(widths=(0.84,))["rows"][0])
     assert abs(fresh["slow"] - row["slow"]) < 1e-9
     assert np.allclose(fresh["lateral"], row["lateral"], atol=1e-9)
+
+
+def test_the_sagittal_reflection_maps_the_asymmetry_to_its_opposite():
+    stride, z0 = paper2.gait_map(1.0, symmetric=False)
+    P = stride.sagittal_reflection()
+    z = z0.copy()
+    z[stride.coordinate_names.index("q5")] = 0.02
+    a = stride(P @ z, (1.0, -0.003))
+    b = P @ stride(z, (1.0, 0.003))
+    assert np.max(np.abs(a - b)) < 1e-9
+    assert np.max(np.abs(stride(z, (1.0, 0.003)) - stride(z, (1.0, -0.003)))) > 1e-7

@@ -26,6 +26,7 @@ import numpy as np
 from .. import foot_width
 from ..analysis import normal_forms
 from ..analysis.normal_forms import CentreManifold, centre_manifold
+from ..analysis.orbits import find_periodic_orbit
 from ..errors import WalkerlabError
 from ..foot_width import FootWidthMap
 from ..gaits import load_gait
@@ -37,10 +38,14 @@ from .paper1 import _inputs_digest
 
 __all__ = ["EXPANSION", "WIDTHS", "gait_map", "lateral_multipliers", "lateral_jacobian",
            "normal_form", "width_scan", "slow_multiplier_scan", "heading_steps", "manifold",
-           "STUDIES", "run", "compute_all"]
+           "ASYMMETRY", "asymmetric_normal_form", "asymmetric_manifold", "asymmetric_drift",
+           "asymmetric_gait", "STUDIES", "run", "compute_all"]
 
 #: expansion point and finite-difference choices of the walker's normal form
 EXPANSION = dict(eps0=0.5, steps=(0.02, 0.05), levels=3, order=3)
+
+#: expansion of the stride map in the inverse foot half-width and the asymmetry (m)
+ASYMMETRY = dict(eps0=0.5, steps=(0.02, 0.05, 0.002), levels=3, order=2)
 
 #: foot half-widths (m) of the comparisons with full simulations
 WIDTHS = (4.0, 3.0, 2.0, 1.5, 1.2, 1.0, 0.84, 0.7, 0.6, 0.5, 0.4, 0.3, 0.25, 0.2)
@@ -68,6 +73,18 @@ def lateral_multipliers(fmap: FootWidthMap, jacobian: np.ndarray) -> tuple:
     return tuple(out)
 
 
+def _convergence(cm: CentreManifold) -> dict:
+    """The Richardson tableau of every reduced coefficient (centre projection, divided by
+    ``α!``), keyed by the exponents joined with commas."""
+    out = {}
+    for tc in cm.taylor:
+        for e, tab in zip(tc.monomials, tc.tables):
+            fac = float(np.prod([math.factorial(a) for a in e]))
+            out[",".join(map(str, e))] = dict(
+                steps=tc.steps.tolist(), table=np.einsum("i,abi->ab", cm.W_c[:, 0], tab) / fac)
+    return out
+
+
 def normal_form(eps0: float = EXPANSION["eps0"], steps=EXPANSION["steps"],
                 levels: int = EXPANSION["levels"], order: int = EXPANSION["order"]) -> dict:
     """Centre-manifold reduction of the half map at the 2D gait, foot half-width ``1/eps0``,
@@ -78,12 +95,7 @@ def normal_form(eps0: float = EXPANSION["eps0"], steps=EXPANSION["steps"],
     cm = centre_manifold(fmap, z0, ["inverse_foot_half_width"], p=(eps0, 0.0), centre=1,
                          normalize=fmap.coordinate_names.index("q5"), steps=steps,
                          levels=levels, order=order, jacobian=J)
-    convergence = {}
-    for tc in cm.taylor:
-        for e, tab in zip(tc.monomials, tc.tables):
-            fac = float(np.prod([math.factorial(a) for a in e]))
-            convergence[",".join(map(str, e))] = dict(
-                steps=tc.steps.tolist(), table=np.einsum("i,abi->ab", cm.W_c[:, 0], tab) / fac)
+    convergence = _convergence(cm)
     planar, lateral = lateral_multipliers(fmap, J)
     return dict(manifold=cm.as_dict(), convergence=convergence, eps0=eps0,
                 coordinates=list(fmap.coordinate_names), multipliers=np.linalg.eigvals(J),
@@ -156,22 +168,83 @@ def heading_steps(widths=WIDTHS, headings=(0.05, 0.1, 0.2)) -> dict:
     return dict(rows=rows)
 
 
+def asymmetric_normal_form(eps0: float = ASYMMETRY["eps0"], steps=ASYMMETRY["steps"],
+                           levels: int = ASYMMETRY["levels"],
+                           order: int = ASYMMETRY["order"]) -> dict:
+    """Centre-manifold reduction of the *stride* map (no mirror: a walker with ``asymmetry``
+    ``μ ≠ 0`` is not mirror-symmetric) at the 2D gait, with the unfolding parameters ``ε``
+    and ``μ``: ``u ↦ λ_s u + β μ + ...`` gives the heading drift per stride of a slightly
+    asymmetric walker and its straight gaits at an angle."""
+    fmap, z0 = gait_map(1.0 / eps0, symmetric=False)
+    J = fmap.evaluate(z0, (eps0, 0.0), jacobian=True).jacobian
+    cm = centre_manifold(fmap, z0, ["inverse_foot_half_width", "asymmetry"], p=(eps0, 0.0),
+                         centre=1, normalize=fmap.coordinate_names.index("q5"), steps=steps,
+                         levels=levels, order=order, jacobian=J)
+    return dict(manifold=cm.as_dict(), convergence=_convergence(cm), eps0=eps0,
+                multipliers=np.linalg.eigvals(J), evaluations=cm.evaluations)
+
+
+def asymmetric_manifold() -> CentreManifold:
+    """The stored stride-map normal form in ``(ε, μ)``."""
+    return CentreManifold.from_dict(run("paper2-asymmetric-normal-form")["manifold"])
+
+
+def asymmetric_drift(widths=WIDTHS, asymmetries=(1e-3, 1e-2)) -> dict:
+    """One stride of the asymmetric walker from the symmetric 2D gait: the heading after it
+    (the drift per stride) by simulation, per width and asymmetry (m)."""
+    cm = asymmetric_manifold()
+    fmap, z0 = gait_map(1.0, symmetric=False)
+    iq5 = fmap.coordinate_names.index("q5")
+    rows = []
+    for w in widths:
+        for mu in asymmetries:
+            image = fmap(z0, (1.0 / w, mu))
+            rows.append(dict(foot_half_width=w, asymmetry=mu, heading_after=float(image[iq5]),
+                             u_after=float(cm.centre_coordinates(image)[0])))
+    return dict(rows=rows)
+
+
+def asymmetric_gait(asymmetry: float = 1e-4) -> dict:
+    """The straight gait of the asymmetric walker at the expansion width: the fixed point
+    ``u*`` of the reduced stride map, and the full stride map's fixed point found by Newton
+    shooting from the predicted manifold point."""
+    cm = asymmetric_manifold()
+    eps0 = run("paper2-asymmetric-normal-form")["eps0"]
+    fmap, _ = gait_map(1.0 / eps0, symmetric=False)
+    iq5 = fmap.coordinate_names.index("q5")
+    pred = cm.fixed_points([0.0, asymmetry])
+    u = float(pred[np.argmin(np.abs(pred))])
+    z = cm.manifold_point([u], [0.0, asymmetry])
+    try:
+        orbit = find_periodic_orbit(fmap, z, (eps0, asymmetry), tol=1e-9, max_iter=6)
+    except WalkerlabError as exc:
+        return dict(asymmetry=asymmetry, predicted=u, predicted_q5=float(z[iq5]), failed=str(exc))
+    return dict(asymmetry=asymmetry, predicted=u, predicted_q5=float(z[iq5]),
+                found_q5=float(orbit.z[iq5]), found_u=float(cm.centre_coordinates(orbit.z)[0]),
+                multipliers=orbit.multipliers, residual=orbit.residual,
+                iterations=orbit.iterations)
+
+
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
     "paper2-normal-form": (normal_form, {}),
     "paper2-widths": (width_scan, {}),
     "paper2-slow-multiplier": (slow_multiplier_scan, {}),
     "paper2-heading-steps": (heading_steps, {}),
+    "paper2-asymmetric-normal-form": (asymmetric_normal_form, {}),
+    "paper2-asymmetric-drift": (asymmetric_drift, {}),
+    "paper2-asymmetric-gait": (asymmetric_gait, {}),
 }
 
 
 def _digest(fn) -> str:
     """Paper 1's digest (the study's code, walker models, gaits, stored gaits) plus the
-    normal-form module, this module's map construction and the normal-form study that the
-    others start from."""
+    normal-form module, the walker map, this module's helpers and the normal-form studies
+    that the others start from."""
     h = hashlib.sha256(_inputs_digest(fn).encode())
     for obj in (normal_forms, foot_width, gait_map, lateral_multipliers, lateral_jacobian,
-                manifold, normal_form, width_scan):
+                _convergence, manifold, normal_form, asymmetric_manifold,
+                asymmetric_normal_form):
         h.update(inspect.getsource(obj).encode())
     return h.hexdigest()[:16]
 
