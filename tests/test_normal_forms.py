@@ -207,10 +207,15 @@ def test_reduced_cubic_coefficient_is_invariant_under_a_nonlinear_change_of_coor
                          normalize=0)
     assert abs(cm.coefficient((2,))[0]) < 1e-8
     assert abs(cm.coefficient((3,))[0] - 1.0 / (mu - 1.0)) < 1e-7
-    # and the finite differences converged from above (a non-polynomial composite map)
-    tab = cm.taylor[2].tables[0]
-    raw = np.abs(cm.W_c[:, 0] @ tab[:, 0].T / 6 - 1.0 / (mu - 1.0))
+    # the plain estimates converge at order 2 (a non-polynomial composite map)
+    tab = cm.tableau((3,))
+    raw = np.abs(tab[:, 0, 0] - 1.0 / (mu - 1.0))
     assert raw[0] > raw[1] > raw[2] > raw[3] and raw[0] > 1e-4
+    fine = centre_manifold(wl.models.conjugated_example2(mu), [0.0, 0.0], order=3, steps=[0.01],
+                           levels=4, normalize=0)
+    assert abs(observed_order(fine.tableau((3,)))[-1] - 2) < 0.2      # asymptotic regime
+    with pytest.raises(wl.ModelError, match="from_dict"):
+        wl.CentreManifold.from_dict(cm.as_dict()).tableau((3,))
 
 
 def test_observed_order_is_two_for_smooth_maps_and_negative_for_a_corner():

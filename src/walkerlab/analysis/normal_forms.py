@@ -40,7 +40,11 @@ Caveats
 -------
 The error estimate of each Taylor coefficient is the finite-difference error of that
 coefficient at its own degree; errors of lower-degree coefficients that enter the
-composite map at higher degree are not propagated into it. The steps must be small
+composite map at higher degree are not propagated into it. The estimate presumes a smooth
+map: a return map whose fixed point sits on coinciding events (two contact points landing
+together) is only piecewise smooth there, its plain estimates do not converge at order 2,
+and the extrapolated value and its estimate mean nothing — check
+:func:`observed_order` of :meth:`CentreManifold.tableau` before trusting a coefficient. The steps must be small
 enough for the Taylor series to converge and large enough for the map's own noise
 (integration tolerances) divided by ``h^k`` to be small: the tableau of every coefficient
 is returned so that its convergence can be inspected.
@@ -357,6 +361,25 @@ class CentreManifold:
         zero = np.zeros(self.n_centre)
         val = self.reduced.get(e, zero)
         return (val, self.reduced_errors.get(e, zero)) if error else val
+
+    def tableau(self, exponents: Sequence[int]) -> np.ndarray:
+        """The Richardson tableau of one coefficient of ``g``: the centre projection of the
+        composite map's tableau, divided by ``α!``, shape (levels, levels, n_c) — pass it to
+        :func:`observed_order` to see whether the coefficient converged.
+
+        Raises
+        ------
+        ModelError
+            Unknown exponents, or a manifold rebuilt by :meth:`from_dict` (which keeps no
+            finite-difference data).
+        """
+        e = tuple(int(x) for x in exponents)
+        for tc in self.taylor:
+            if tc.degree == sum(e) and e in tc.monomials:
+                tab = tc.tables[tc.monomials.index(e)]
+                return np.einsum("ic,abi->abc", self.W_c, tab) / _factorial(e)
+        raise ModelError(f"no finite-difference data for exponents {e}"
+                         + ("" if self.taylor else " (a manifold rebuilt by from_dict keeps none)"))
 
     def reduced_jacobian(self, u, mu=None) -> np.ndarray:
         """``∂g/∂u`` at ``(u, μ)`` (its eigenvalues are the predicted slow multipliers)."""

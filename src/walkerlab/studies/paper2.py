@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import hashlib
 import inspect
-import math
 import sys
 
 import numpy as np
@@ -74,15 +73,10 @@ def lateral_multipliers(fmap: FootWidthMap, jacobian: np.ndarray) -> tuple:
 
 
 def _convergence(cm: CentreManifold) -> dict:
-    """The Richardson tableau of every reduced coefficient (centre projection, divided by
-    ``α!``), keyed by the exponents joined with commas."""
-    out = {}
-    for tc in cm.taylor:
-        for e, tab in zip(tc.monomials, tc.tables):
-            fac = float(np.prod([math.factorial(a) for a in e]))
-            out[",".join(map(str, e))] = dict(
-                steps=tc.steps.tolist(), table=np.einsum("i,abi->ab", cm.W_c[:, 0], tab) / fac)
-    return out
+    """The Richardson tableau of every reduced coefficient (see
+    :meth:`~walkerlab.CentreManifold.tableau`), keyed by the exponents joined with commas."""
+    return {",".join(map(str, e)): dict(steps=tc.steps.tolist(), table=cm.tableau(e)[..., 0])
+            for tc in cm.taylor for e in tc.monomials}
 
 
 def normal_form(eps0: float = EXPANSION["eps0"], steps=EXPANSION["steps"],
