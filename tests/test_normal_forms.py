@@ -227,3 +227,28 @@ def test_observed_order_is_two_for_smooth_maps_and_negative_for_a_corner():
                                  1, 3, [0.1], levels=4)
     orders = observed_order(corner.tables[0])
     assert np.all(np.abs(orders + 1) < 0.05), orders
+
+
+def test_poincare_map_of_a_hybrid_flow_at_a_flip_unfolded_in_the_slope(garcia, garcia_orbit):
+    """The simplest walker's period doubling (thesis-independent, Garcia et al. 1998): the
+    reduction of its Poincaré map in the slope predicts how the multiplier of the moving
+    fixed point leaves -1, checked against Newton shooting with variational Jacobians."""
+    pmap = wl.PoincareMap(garcia, "heelstrike")
+    branch = wl.continuation(pmap, garcia_orbit, "gamma", ds=2e-3, ds_max=5e-3,
+                             bounds=(0.0, 0.0175), progress=False)
+    flip = branch.of_kind("flip")[0]
+    gam = flip.parameter
+    orbit = wl.find_periodic_orbit(pmap, flip.point.orbit.z, {"gamma": gam})
+    cm = centre_manifold(pmap, orbit.z, ["gamma"], p={"gamma": gam}, centre=1, order=3,
+                         steps=[0.01, 1e-4], levels=3)
+    assert abs(cm.centre_multipliers[0] + 1) < 1e-6
+    for e in ((1, 0), (0, 1), (1, 1), (2, 0)):          # smooth: plain stencils at order 2
+        assert abs(observed_order(cm.tableau(e))[0] - 2) < 0.1, e
+    for d in (1e-4, -1e-4):
+        u = cm.fixed_points([d])
+        u = u[np.argmin(np.abs(u))]
+        newton = wl.find_periodic_orbit(pmap, orbit.z, {"gamma": gam + d})
+        slow = newton.multipliers[np.argmin(np.abs(newton.multipliers + 1))].real
+        pred = cm.reduced_jacobian([u], [d])[0, 0]
+        assert abs(pred - slow) < 0.02 * abs(slow + 1), (d, pred, slow)
+        assert np.max(np.abs(cm.manifold_point([u], [d]) - newton.z)) < 1e-6
