@@ -10,7 +10,7 @@ walker models, gaits, the normal-form module) and the stored gaits. Recompute th
 
 The map is :class:`walkerlab.foot_width.FootWidthMap` with the parameter ``ε = 1/w`` (foot
 half-width ``w``, m); all Jacobians are central differences of it (the variational
-equations become too stiff for the explicit integrator beyond ``w ≈ 5 m``, plain
+equations blow up (NaN) with the explicit integrator at ``w = 10 m`` and beyond, plain
 evaluations do not).
 """
 
