@@ -76,6 +76,8 @@ PROBE = r"""
       report({
         math: math.length, raw_math: raw,
         math_errors: document.querySelectorAll('mjx-merror').length,
+        math_error_messages: Array.prototype.slice.call(document.querySelectorAll('mjx-merror'))
+          .map(function (e) { return e.getAttribute('data-mjx-error') || e.textContent.slice(0, 80); }),
         mathjax_loaded: !!(window.MathJax && MathJax.startup),
         images: document.images.length, bad_images: badImages,
         error_outputs: errorOutputs,
@@ -159,7 +161,9 @@ def failures(result: dict) -> list[str]:
     if result["math"] and not result["mathjax_loaded"]:
         out.append("page has math but MathJax did not load")
     if result["math_errors"]:
-        out.append(f"{result['math_errors']} MathJax errors (invalid TeX)")
+        msgs = result.get("math_error_messages") or []
+        out.append(f"{result['math_errors']} MathJax errors (invalid TeX)"
+                   + (f", e.g. {msgs[0]!r}" if msgs else ""))
     if result["bad_images"]:
         out.append(f"images that did not load: {result['bad_images']}")
     if result["error_outputs"]:

@@ -71,7 +71,13 @@ def test_good_notebook_renders_and_passes_the_chromium_check(env):
     nbs.mkdir()
     _notebook(nbs / "good.ipynb", "import matplotlib.pyplot as plt\nplt.plot([0, 1], [1, 0])\n"
                                   "plt.show()")
-    shutil.copy(REPO / "notebooks" / "02-normal-forms.ipynb", nbs)   # writes a claim record
+    # a notebook that writes a claim record under a real chapter's id
+    _notebook(nbs / "02-normal-forms.ipynb",
+              "from walkerlab import ClaimRecorder\nfrom walkerlab.claims import catalogue\n"
+              "record = ClaimRecorder('02-normal-forms')\n"
+              "for claim in catalogue('02-normal-forms'):\n"
+              "    record.not_attempted(claim['id'], reason='written by the pipeline test')\n"
+              "record.write()\nrecord")
     book = _small_book(env, ["good", "02-normal-forms"])
     shutil.copy(REPO / "book" / "scorecard.md", book)
     with open(book / "_toc.yml", "a") as toc:
@@ -84,7 +90,7 @@ def test_good_notebook_renders_and_passes_the_chromium_check(env):
     assert set(report) >= {"index.html", "notebooks/good.html"}
     assert report == {page: [] for page in report}
     # the scorecard is read after the notebooks, so it shows the record written in this build
-    assert "chapter not implemented yet (issue 6)" in (html / "scorecard.html").read_text()
+    assert "written by the pipeline test" in (html / "scorecard.html").read_text()
 
 
 def test_scorecard_page_is_read_last():

@@ -47,3 +47,13 @@ def test_every_notebook_is_in_the_table_of_contents():
         assert f"notebooks/{stem}" in files
     for path in BOOK_NOTEBOOKS:
         assert path.relative_to(REPO / "book").with_suffix("").as_posix() in files
+
+
+@pytest.mark.parametrize("path", ALL_NOTEBOOKS, ids=lambda p: p.name)
+def test_no_control_characters_in_cells(path):
+    """A backslash escape lost in a generator ("\\v" of "\\varepsilon" as a vertical tab)
+    breaks the math on the rendered page."""
+    nb = nbformat.read(path, as_version=4)
+    bad = [(i, repr(ch)) for i, c in enumerate(nb.cells) for ch in set(c.source)
+           if ord(ch) < 32 and ch not in "\n\t"]
+    assert not bad, f"{path.name}: control characters in cells {bad}"
