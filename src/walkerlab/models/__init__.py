@@ -3,6 +3,8 @@
 - :func:`simplest_walker`: Garcia et al. (1998), the validation walker;
 - :func:`bouncing_ball`: a ball on a vibrating table, an impacting system with analytic
   period-1 orbits and multipliers;
+- :func:`van_der_pol_impact`: a forced van der Pol oscillator with an impact wall, whose
+  quasiperiodic attractor grazes the wall (papers 3 and 4);
 - :func:`braille_printer`: a driven print hammer against a movable platen (paper 5);
 - :func:`hopping_robot`: a body and a foot on a driven leg spring, hopping on the ground
   (paper 5);
@@ -15,7 +17,8 @@ from .braille_printer import braille_printer
 from .example_maps import conjugated_example2, thesis_example2
 from .garcia import GARCIA_FIXED_POINT_0009, simplest_walker
 from .hopping_robot import hopping_contact, hopping_robot
+from .impact_oscillator import van_der_pol_impact
 
 __all__ = ["GARCIA_FIXED_POINT_0009", "bouncing_ball", "braille_printer", "conjugated_example2",
            "hopping_contact", "hopping_robot", "impact_map_jacobian", "period_one_orbits",
-           "simplest_walker", "thesis_example2"]
+           "simplest_walker", "thesis_example2", "van_der_pol_impact"]
