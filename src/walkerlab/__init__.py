@@ -13,10 +13,13 @@ Typical use::
 
 from . import claims, control, errors, models, paths, sweep
 from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreManifold,
-                       DiscreteMap, LyapunovSpectrum, Map, MapEvaluation, PeriodicOrbit,
-                       PoincareMap, centre_manifold, continuation, find_periodic_orbit,
-                       iterated_map, lyapunov_spectrum, lyapunov_spectrum_map, observed_order,
-                       switch_branch, taylor_coefficients)
+                       CorrectedMap, DiscreteMap, GrazingCircleMap, ImpactDiscontinuityMapping,
+                       LyapunovSpectrum, Map, MapEvaluation, PeriodicOrbit, PoincareMap,
+                       centre_manifold, continuation, find_periodic_orbit, fit_invariant_curve,
+                       fit_rotation_curve, iterated_map, locate_grazing, lyapunov_spectrum,
+                       lyapunov_spectrum_map, observed_order, rotation_number, square_root_map,
+                       square_root_map_scan, stroboscopic_samples, switch_branch,
+                       taylor_coefficients)
 from .claims import ClaimRecorder
 from .errors import (ClaimError, ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
@@ -30,7 +33,10 @@ __version__ = "0.1.0"
 __all__ = [
     "Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold", "ClaimError",
     "ClaimRecorder", "centre_manifold", "observed_order", "taylor_coefficients",
-    "ContinuationError", "ConvergenceError", "DiscreteMap", "Event", "EventError", "EventLog",
+    "ContinuationError", "ConvergenceError", "CorrectedMap", "DiscreteMap",
+    "GrazingCircleMap", "ImpactDiscontinuityMapping", "fit_invariant_curve",
+    "fit_rotation_curve", "locate_grazing", "rotation_number", "square_root_map",
+    "square_root_map_scan", "stroboscopic_samples", "Event", "EventError", "EventLog",
     "EventRecord", "HybridSystem", "IntegrationError", "LyapunovSpectrum", "Map",
     "MapEvaluation", "MaxStepsError", "ModelError", "NonFiniteStateError", "Parameter",
     "PeriodicOrbit", "PoincareMap", "SectionError", "StepSizeError", "Trajectory",

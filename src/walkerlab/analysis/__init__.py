@@ -2,6 +2,10 @@
 
 from .continuation import (Bifurcation, Branch, BranchPoint, BranchRecord, continuation,
                            iterated_map, switch_branch)
+from .grazing import (CorrectedMap, GrazingCircleMap, GrazingPoint, ImpactDiscontinuityMapping,
+                      SquareRootScan, locate_grazing, square_root_map, square_root_map_scan)
+from .invariant_curves import (InvariantCurve, RotationCurve, angular_gaps, fit_invariant_curve,
+                               fit_rotation_curve, rotation_number, stroboscopic_samples)
 from .lyapunov import LyapunovSpectrum, lyapunov_spectrum, lyapunov_spectrum_map
 from .maps import DiscreteMap, Map, MapEvaluation
 from .normal_forms import (CentreManifold, TaylorCoefficients, centre_manifold,
@@ -10,7 +14,11 @@ from .orbits import PeriodicOrbit, find_periodic_orbit, multipliers_of
 from .poincare import PoincareMap
 
 __all__ = ["Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold",
-           "DiscreteMap", "LyapunovSpectrum", "Map", "MapEvaluation", "PeriodicOrbit",
-           "PoincareMap", "TaylorCoefficients", "centre_manifold", "continuation",
-           "find_periodic_orbit", "iterated_map", "lyapunov_spectrum", "lyapunov_spectrum_map",
-           "multipliers_of", "observed_order", "switch_branch", "taylor_coefficients"]
+           "CorrectedMap", "DiscreteMap", "GrazingCircleMap", "GrazingPoint",
+           "ImpactDiscontinuityMapping", "InvariantCurve", "LyapunovSpectrum", "Map",
+           "MapEvaluation", "PeriodicOrbit", "PoincareMap", "RotationCurve", "SquareRootScan",
+           "TaylorCoefficients", "angular_gaps", "centre_manifold", "continuation",
+           "find_periodic_orbit", "fit_invariant_curve", "fit_rotation_curve", "iterated_map",
+           "locate_grazing", "lyapunov_spectrum", "lyapunov_spectrum_map", "multipliers_of",
+           "observed_order", "rotation_number", "square_root_map", "square_root_map_scan",
+           "stroboscopic_samples", "switch_branch", "taylor_coefficients"]
