@@ -1,13 +1,36 @@
 """Studies behind the book's chapters: the heavy computations, each returning plain data
 (stored with :func:`walkerlab.results.cached`).
 
-Each chapter's module (``paper1``, ``paper2``) has a ``STUDIES`` table, a ``run(name)`` that
-loads or computes one study, and a command line built from the two helpers below."""
+Each chapter's module (``paper1``, ``paper2``, ``paper3``, ``paper5``) has a ``STUDIES``
+table (name -> function and default inputs), a ``run(name)`` that loads or computes one
+study, and a command line (``python -m walkerlab.studies.paperN [name ...]``) built from the
+helpers below."""
 
 from __future__ import annotations
 
 import argparse
-from typing import Callable, Iterable, Mapping
+from typing import Callable, Iterable
+
+from ..results import cached, to_jsonable
+
+__all__ = ["run_study", "compute_studies", "study_main"]
+
+
+def run_study(studies: dict, digest: Callable, name: str) -> dict:
+    """The result of study ``name`` from the cache (computed and stored if absent).
+
+    Parameters
+    ----------
+    studies : dict
+        Study name -> ``(function, default inputs)``.
+    digest : callable
+        ``digest(function) -> str``: a hash of the code and data the study depends on
+        besides its arguments; it is part of the cache key, so a change recomputes.
+    name : str
+    """
+    fn, inputs = studies[name]
+    key = dict(inputs, _depends=digest(fn))
+    return cached(name, key, lambda: to_jsonable(fn(**inputs)))
 
 
 def compute_studies(run: Callable[[str], dict], names: Iterable[str]) -> None:
@@ -18,9 +41,10 @@ def compute_studies(run: Callable[[str], dict], names: Iterable[str]) -> None:
         print(f"{name}: {when}", flush=True)
 
 
-def studies_main(run: Callable[[str], dict], studies: Mapping, description: str,
-                 argv=None) -> int:
-    """Command line: compute the named studies (default all, in table order)."""
+def study_main(studies: dict, run: Callable[[str], dict], description: str,
+               argv=None) -> int:
+    """Command line of a study module: compute (or load) the named studies, default all in
+    table order."""
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument("names", nargs="*", help=f"studies (default all): {', '.join(studies)}")
     compute_studies(run, parser.parse_args(argv).names or list(studies))

@@ -19,8 +19,7 @@ from ..gaits import load_gait, stride_map
 from ..hybrid.integrate import integrate
 from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
 from ..reference_gaits import embed_2d_state
-from ..results import cached, to_jsonable
-from . import compute_studies, studies_main
+from . import compute_studies, run_study, study_main
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "quasiperiodic_section", "quasiperiodic_gait", "hip_track", "gait_classification",
@@ -276,9 +275,7 @@ def run(name: str) -> dict:
     """A study's result from the cache (computed and stored if absent). The cache key holds
     the study's arguments and a digest of its code, the walker models and the stored gaits,
     so a change of any of them recomputes."""
-    fn, inputs = STUDIES[name]
-    key = dict(inputs, _depends=_inputs_digest(fn))
-    return cached(name, key, lambda: to_jsonable(fn(**inputs)))
+    return run_study(STUDIES, _inputs_digest, name)
 
 
 def compute_all(names=None) -> None:
@@ -287,7 +284,7 @@ def compute_all(names=None) -> None:
 
 
 def main(argv=None) -> int:
-    return studies_main(run, STUDIES, "compute and cache the paper-1 studies", argv)
+    return study_main(STUDIES, run, "compute and cache the paper-1 studies", argv)
 
 
 if __name__ == "__main__":

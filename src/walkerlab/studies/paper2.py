@@ -31,8 +31,7 @@ from ..foot_width import FootWidthMap
 from ..gaits import load_gait
 from ..models.walker import extended_2d_walker, walker_2d
 from ..reference_gaits import embed_2d_state
-from ..results import cached, to_jsonable
-from . import compute_studies, studies_main
+from . import compute_studies, run_study, study_main
 from .paper1 import _inputs_digest
 
 __all__ = ["EXPANSION", "WIDTHS", "gait_map", "lateral_multipliers", "lateral_jacobian",
@@ -245,8 +244,7 @@ def _digest(fn) -> str:
 
 def run(name: str) -> dict:
     """A study's result from the cache (computed and stored if absent)."""
-    fn, inputs = STUDIES[name]
-    return cached(name, dict(inputs, _depends=_digest(fn)), lambda: to_jsonable(fn(**inputs)))
+    return run_study(STUDIES, _digest, name)
 
 
 def compute_all(names=None) -> None:
@@ -255,7 +253,7 @@ def compute_all(names=None) -> None:
 
 
 def main(argv=None) -> int:
-    return studies_main(run, STUDIES, "compute and cache the paper-2 studies", argv)
+    return study_main(STUDIES, run, "compute and cache the paper-2 studies", argv)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,38 @@
+"""The paper-3 studies stored in data/cache: each one's stored result exists for the current
+code, and one point of the post-grazing sweep is recomputed here and matches bit for bit."""
+
+import numpy as np
+import pytest
+
+from walkerlab.results import cache_path
+from walkerlab.studies import paper3
+
+
+@pytest.fixture(scope="module")
+def setup():
+    return paper3.grazing_setup()
+
+
+@pytest.mark.parametrize("name", sorted(paper3.STUDIES))
+def test_every_study_is_stored_for_the_current_code(name):
+    fn, inputs = paper3.STUDIES[name]
+    key = dict(inputs, _depends=paper3._inputs_digest(fn))
+    assert cache_path(name, key).is_file(), (
+        f"{name} is not stored for the current code; run "
+        f".venv/bin/python -m walkerlab.studies.paper3 {name}")
+
+
+def test_setup_reproduces_the_probe(setup):
+    assert abs(setup.rho - 0.6165832) < 1e-6
+    assert abs(setup.sigma_g - 2.161) < 1e-3
+    # the two grazing estimates agree: apex fit and clearance along the section curve
+    dmap = setup.dmap(0.0)
+    assert abs(dmap.h_min(setup.grazing_curve.state(setup.circle_map.psi_g)[0])) < 1e-8
+
+
+def test_one_point_of_the_post_grazing_sweep_is_recomputed(setup):
+    stored = next(r for r in paper3.run("paper3-post-grazing")["rows"] if r["delta"] == 1e-4)
+    fresh = paper3.post_grazing_attractor(1e-4, setup=setup)
+    for key in ("rho", "d_max", "impacts_per_period", "max_impact_speed"):
+        assert fresh[key] == stored[key], key
+    assert np.array_equal(np.asarray(fresh["lyapunov"]), np.asarray(stored["lyapunov"]))
