@@ -273,7 +273,8 @@ class ImpactDiscontinuityMapping:
         Raises
         ------
         ModelError
-            Exactly at ``h_min = 0`` with an impact side on both sides (infinite).
+            Exactly at ``h_min = 0``, where the derivative is infinite on the impacting
+            side.
         """
         pv = self._p(p)
         x = np.asarray(x, dtype=float)

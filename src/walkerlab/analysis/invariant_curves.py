@@ -148,9 +148,11 @@ def rotation_number(orbit, center, *, clockwise: bool = False, weighted: bool = 
 def angular_gaps(points, center) -> float:
     """Largest angular gap between points about ``center``, relative to the mean gap.
 
-    A quasiperiodic orbit fills its invariant curve: the ratio stays of order one (about
-    2–3 for equidistributed points) as the number of points grows. A periodic orbit of
-    period q leaves gaps of 1/q of a turn, so the ratio grows with the number of points.
+    A quasiperiodic orbit fills its invariant curve: the ratio stays bounded as the number
+    of points grows (below about 2.6 for a rigid rotation by the golden mean seen from the
+    curve's centre, by the three-gap theorem; larger when the invariant measure covers the
+    angle unevenly, about 10 for the forced van der Pol torus). A periodic orbit of period q leaves gaps of 1/q of a turn,
+    so the ratio grows in proportion to the number of points.
     """
     ang = np.sort(np.mod(_angles(points, center), 2.0 * np.pi))
     gaps = np.diff(np.concatenate([ang, [ang[0] + 2.0 * np.pi]]))
@@ -222,10 +224,6 @@ class InvariantCurve:
         drho = self.radius_derivative(ang)
         dist = np.hypot(pts[:, 0] - self.center[0], pts[:, 1] - self.center[1])
         return (dist - rho) * rho / np.sqrt(rho ** 2 + drho ** 2)
-
-    def arclength_per_radian(self, angle) -> np.ndarray:
-        """ds/dφ = sqrt(ρ² + ρ'²) at the given angles."""
-        return np.sqrt(self.radius(angle) ** 2 + self.radius_derivative(angle) ** 2)
 
 
 def fit_invariant_curve(points, *, harmonics: int = 40, center=None) -> InvariantCurve:
