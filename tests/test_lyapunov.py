@@ -27,3 +27,13 @@ def test_hybrid_flow_exponents_equal_log_multipliers_over_period(ball, ball_orbi
     assert np.max(np.abs(spec.exponents[1:] - expected)) < 0.01
     # without saltation the result would be the free-flight one (all zero): the check bites
     assert expected.max() < -1.0
+
+
+def test_spread_is_in_the_order_of_the_exponents():
+    # running estimates of two exponents whose columns come out of the QR steps in increasing
+    # order; the second converges (spread 0), the first keeps wandering (spread 0.2)
+    history = np.array([[-1.0, 0.5], [-1.2, 0.5], [-1.1, 0.5], [-1.0, 0.5]])
+    spec = wl.LyapunovSpectrum(np.sort(history[-1])[::-1], history, np.arange(4.0),
+                               np.zeros(1), None, "iterate")
+    assert spec.exponents.tolist() == [0.5, -1.0]
+    assert np.allclose(spec.spread(last_fraction=1.0), [0.0, 0.2])

@@ -79,11 +79,13 @@ def test_local_processes_give_identical_results(points, serial):
         assert np.array_equal(res.values[k], serial.values[k])
 
 
-def test_dask_local_cluster_gives_identical_results(points, serial):
+def test_dask_local_cluster_gives_identical_results(points, serial, tmp_path):
+    dask = pytest.importorskip("dask")
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None,
-                                  silence_logs=40) as cluster, \
+    with dask.config.set({"temporary-directory": str(tmp_path)}), \
+            distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                     host="127.0.0.1", dashboard_address=None,
+                                     silence_logs=40) as cluster, \
             distributed.Client(cluster) as client:
         res = sweep(logistic_lyapunov, points, executor=client, chunk_size=3, progress=False)
         # the scheduler address works as well (a cluster the user started elsewhere)

@@ -51,9 +51,10 @@ class LyapunovSpectrum:
 
     def spread(self, last_fraction: float = 0.5) -> np.ndarray:
         """Range (max − min) of each running estimate over the last part of the run: a
-        rough error bar."""
+        rough error bar, in the order of :attr:`exponents` (decreasing)."""
         tail = self.history[int(len(self.history) * (1 - last_fraction)):]
-        return tail.max(axis=0) - tail.min(axis=0)
+        order = np.argsort(self.history[-1], kind="stable")[::-1]
+        return (tail.max(axis=0) - tail.min(axis=0))[order]
 
 
 def lyapunov_spectrum(system: HybridSystem, x0, *, s0=None, p=None, k: int | None = None,
