@@ -474,7 +474,12 @@ def _locate(prob, a, step, name, fa, fb, tol, max_iter, iterations: int = 20,
 
 
 def iterated_map(fmap: Map, n: int) -> Map:
-    """The map applied ``n`` times (a PoincareMap with ``period`` multiplied by n)."""
+    """The map applied ``n`` times (a PoincareMap with ``period`` multiplied by n).
+
+    Caveat: for a map that cannot be composed into one section map (``composable`` false,
+    e.g. a walker's half map with its mirror symmetry) the evaluation's ``extra`` is that of
+    the last application, so its ``"time"`` is the duration of the last iterate only, not
+    of all ``n``; multiply by ``n`` for a periodic orbit."""
     if getattr(fmap, "composable", False):
         return fmap.with_period(fmap.period * n)
     return _IteratedMap(fmap, n)
