@@ -27,6 +27,7 @@ import numba
 import numpy as np
 
 from walkerlab.hybrid import kernels as K
+from walkerlab.hybrid._nrt import borrowed, keep_alive
 from __EQUATIONS__ import (FOOT0, IQ1, IQ2, IQ3, IQ6, IQ7, IQ8, IQ9, IQ10, NQ, P_C_GROUND,  # noqa
                            P_C_GROUND_REBOUND, P_C_GROUND_T, P_C_HIP, P_C_KNEE,
                            P_C_KNEE_REBOUND, P_FALL_HEIGHT, P_K_GROUND, P_K_GROUND_T, P_K_KNEE, P_SECTION_OFFSET,
@@ -112,15 +113,16 @@ def knee_torque(mode, angle, rate, p):
 
 
 @numba.njit(cache=True)
-def inputs(x, s, p, qd, fr, w):
-    """The load inputs w of the equations: ground resultants, knee and hip torques."""
+def inputs(x, s, p, qd, fr, w, scratch):
+    """The load inputs w of the equations: ground resultants, knee and hip torques
+    (``scratch``: 12 floats of work space)."""
     q1 = x[IQ1]
     q2 = x[IQ2] if IQ2 >= 0 else 0.0
     m = (x.size - 2 * NQ) // 4
-    pos = np.empty(3)
-    vel = np.empty(3)
-    rc = np.empty(3)
-    F = np.empty(3)
+    pos = scratch[0:3]
+    vel = scratch[3:6]
+    rc = scratch[6:9]
+    F = scratch[9:12]
     w[:] = 0.0
     for side in range(2):
         for j in range(m):
@@ -143,20 +145,28 @@ def inputs(x, s, p, qd, fr, w):
 
 # ---- the hybrid-system kernels ---------------------------------------------------------------
 
+# Work space of the kernels: one allocation per call, sliced into reference-count-free
+# views (walkerlab.hybrid._nrt), so that passing them to the helpers costs nothing.
+RHS_WORK = 3 * NQ + 64 + NQ * NQ
+EVENTS_WORK = NQ + 45
+
+
 @K.rhs_kernel
 def rhs(x, s, p, out):
-    q = x[:NQ]
-    u = x[NQ:2 * NQ]
-    qd = np.empty(NQ)
+    buf = np.empty(RHS_WORK)
+    q = borrowed(x[:NQ])
+    u = borrowed(x[NQ:2 * NQ])
+    qd = borrowed(buf[:NQ])
+    fr = borrowed(buf[NQ:NQ + 36])
+    w = borrowed(buf[NQ + 36:NQ + 52])
+    scratch = borrowed(buf[NQ + 52:NQ + 64])
+    f = borrowed(buf[NQ + 64:2 * NQ + 64])
+    ud = borrowed(buf[2 * NQ + 64:3 * NQ + 64])
+    M = borrowed(buf[3 * NQ + 64:].reshape((NQ, NQ)))
     kinematics(q, u, p, qd)
-    fr = np.empty(36)
     shank_frames(q, u, p, fr)
-    w = np.empty(16)
-    inputs(x, s, p, qd, fr, w)
-    M = np.empty((NQ, NQ))
-    f = np.empty(NQ)
+    inputs(x, s, p, qd, fr, w, scratch)
     mass_forcing(q, u, p, w, M, f)
-    ud = np.empty(NQ)
     solve_spd(M, f, ud)
     out[:NQ] = qd
     out[NQ:2 * NQ] = ud
@@ -165,21 +175,23 @@ def rhs(x, s, p, out):
     for i in range(2 * NQ, x.size, 2):
         out[i] = -v1
         out[i + 1] = -v2
+    keep_alive(buf)
 
 
 @K.events_kernel
 def events(x, s, p, out):
-    q = x[:NQ]
-    u = x[NQ:2 * NQ]
-    qd = np.empty(NQ)
+    buf = np.empty(EVENTS_WORK)
+    q = borrowed(x[:NQ])
+    u = borrowed(x[NQ:2 * NQ])
+    qd = borrowed(buf[:NQ])
+    fr = borrowed(buf[NQ:NQ + 36])
+    pos = borrowed(buf[NQ + 36:NQ + 39])
+    vel = borrowed(buf[NQ + 39:NQ + 42])
+    rc = borrowed(buf[NQ + 42:NQ + 45])
     kinematics(q, u, p, qd)
-    fr = np.empty(36)
     shank_frames(q, u, p, fr)
     m = (x.size - 2 * NQ) // 4
     npt = 2 * m
-    pos = np.empty(3)
-    vel = np.empty(3)
-    rc = np.empty(3)
     nan = np.nan
     for side in range(2):
         for j in range(m):
@@ -205,6 +217,7 @@ def events(x, s, p, out):
     out[e] = x[IQ9] - x[IQ7] - p[P_SECTION_OFFSET]        # left_swing
     out[e + 1] = x[IQ7] - x[IQ9] - p[P_SECTION_OFFSET]    # right_swing
     out[e + 2] = x[IQ3] - p[P_FALL_HEIGHT]                # fall
+    keep_alive(buf)
 
 
 @K.reset_kernel
