@@ -151,13 +151,18 @@ RHS_WORK = 3 * NQ + 64 + NQ * NQ
 EVENTS_WORK = NQ + 45
 
 
+@numba.njit(cache=True)
+def state_views(x, buf):
+    """Views q, u of the state and q', shank frames in the work space (no reference counts;
+    ``buf`` holds at least NQ + 36 floats)."""
+    return (borrowed(x[:NQ]), borrowed(x[NQ:2 * NQ]), borrowed(buf[:NQ]),
+            borrowed(buf[NQ:NQ + 36]))
+
+
 @K.rhs_kernel
 def rhs(x, s, p, out):
     buf = np.empty(RHS_WORK)
-    q = borrowed(x[:NQ])
-    u = borrowed(x[NQ:2 * NQ])
-    qd = borrowed(buf[:NQ])
-    fr = borrowed(buf[NQ:NQ + 36])
+    q, u, qd, fr = state_views(x, buf)
     w = borrowed(buf[NQ + 36:NQ + 52])
     scratch = borrowed(buf[NQ + 52:NQ + 64])
     f = borrowed(buf[NQ + 64:2 * NQ + 64])
@@ -181,10 +186,7 @@ def rhs(x, s, p, out):
 @K.events_kernel
 def events(x, s, p, out):
     buf = np.empty(EVENTS_WORK)
-    q = borrowed(x[:NQ])
-    u = borrowed(x[NQ:2 * NQ])
-    qd = borrowed(buf[:NQ])
-    fr = borrowed(buf[NQ:NQ + 36])
+    q, u, qd, fr = state_views(x, buf)
     pos = borrowed(buf[NQ + 36:NQ + 39])
     vel = borrowed(buf[NQ + 39:NQ + 42])
     rc = borrowed(buf[NQ + 42:NQ + 45])
