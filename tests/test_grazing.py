@@ -30,8 +30,10 @@ def test_model_kernels_and_impacting_monodromy(vdp):
         z = pmap(z)
     report = check_monodromy(pmap, z, params=["A", "r", "sigma"])
     # the section fixes theta, which is not a map coordinate: the trivial-multiplier
-    # check of the reduced monodromy does not apply to a stroboscopic map
+    # check of the reduced monodromy does not apply to a stroboscopic map, and says so
+    report.assert_ok()
     assert report.errors["monodromy"] < 1e-6 and report.errors["param_jacobian"] < 1e-6
+    assert "trivial_multiplier" in report.skipped and "trivial_multiplier" not in report.errors
     with pytest.raises(ModelError, match="restitution"):
         van_der_pol_impact(r=1.5)
 

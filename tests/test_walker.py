@@ -138,4 +138,8 @@ def test_walker_return_map_saltation_monodromy_matches_finite_differences(w2):
     rec = load_gait("2d_symmetric")
     half = stride_map(w2, symmetric=True, reference=np.array(rec.x),
                       integrator={"rtol": 1e-12, "atol": 1e-14})
-    check_monodromy(half, np.array(rec.x)[half.free], rtol=1e-5, trivial_tol=1e-6).assert_ok()
+    report = check_monodromy(half, np.array(rec.x)[half.free], rtol=1e-5, trivial_tol=1e-6)
+    report.assert_ok()
+    # the position down the slope is left out of the map but does not feed back: the trivial
+    # multiplier is checked, not skipped
+    assert "trivial_multiplier" in report.errors and not report.skipped

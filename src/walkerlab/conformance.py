@@ -41,10 +41,13 @@ class ConformanceReport:
     errors : dict
         Check name -> relative error (``max|a − b| / max(max|b|, floor)``).
     rtol : float
+    skipped : dict
+        Check name -> why it does not apply to this map (not counted as a failure).
     """
 
     errors: dict = field(default_factory=dict)
     rtol: float = 1e-6
+    skipped: dict = field(default_factory=dict)
 
     @property
     def failed(self) -> dict:
@@ -123,6 +126,21 @@ def check_kernels(system: HybridSystem, x, s=None, p=None, *, events=None,
     return rep
 
 
+def _flow_leaves_map(fmap, extra, fdir) -> bool:
+    """Whether the flow along coordinates the map leaves out feeds back into the map's own
+    (the phase of a stroboscopic map does; a walker's ignorable position down the slope
+    does not), which makes the reduced monodromy's trivial-multiplier check meaningless."""
+    full, M = extra.get("flow_direction_full"), extra.get("monodromy")
+    free = list(getattr(fmap, "free", ()))
+    if full is None or M is None or not free:
+        return False
+    dropped = [i for i in range(full.size) if i not in free]
+    if not dropped:
+        return False
+    leak = M[np.ix_(free, dropped)] @ full[dropped]
+    return bool(np.linalg.norm(leak) > 1e-9 * max(np.linalg.norm(fdir), 1e-300))
+
+
 def check_monodromy(fmap: Map, z, p=None, *, params=(), rtol: float = 1e-6,
                     trivial_tol: float = 1e-7) -> ConformanceReport:
     """Compare the saltation-based Jacobian of a return map with finite differences.
@@ -145,7 +163,9 @@ def check_monodromy(fmap: Map, z, p=None, *, params=(), rtol: float = 1e-6,
     -------
     ConformanceReport
         ``monodromy`` (∂P), ``param_jacobian`` (∂P/∂p) and ``trivial_multiplier`` (``|μ − 1|``
-        scaled by ``rtol / trivial_tol`` so one tolerance applies).
+        scaled by ``rtol / trivial_tol`` so one tolerance applies). The last is meaningful at
+        a periodic orbit only, and is skipped (listed in ``skipped``) when the flow moves
+        coordinates that the map leaves out.
     """
     ana = fmap.evaluate(z, p, jacobian=True, params=params)
     fd = fmap.evaluate(z, p, jacobian=True, params=params, method="fd")
@@ -155,7 +175,11 @@ def check_monodromy(fmap: Map, z, p=None, *, params=(), rtol: float = 1e-6,
         rep.errors["param_jacobian"] = _rel(ana.param_jacobian, fd.param_jacobian)
     M = ana.extra.get("reduced_monodromy")
     fdir = ana.extra.get("flow_direction")
-    if M is not None and fdir is not None:
+    if M is not None and fdir is not None and _flow_leaves_map(fmap, ana.extra, fdir):
+        rep.skipped["trivial_multiplier"] = (
+            "the flow moves coordinates the map leaves out (e.g. the phase of a stroboscopic "
+            "map), so the reduced monodromy has no trivial multiplier")
+    elif M is not None and fdir is not None:
         # the flow direction is an eigenvector of M with eigenvalue 1
         u = fdir / np.linalg.norm(fdir)
         Mu = M @ u

@@ -188,6 +188,7 @@ class PoincareMap(Map):
                 extra["monodromy"] = M
                 extra["reduced_monodromy"] = M[np.ix_(self.free, self.free)]
                 extra["flow_direction"] = fp[self.free]
+                extra["flow_direction_full"] = fp
             if params:
                 fpp = sys.f(traj.x, traj.s, p)
                 hp = sys.event_gradient_p(self.arrival_index, last.x_before, last.s_before, p)
