@@ -164,3 +164,10 @@ def test_grazing_is_located_where_the_orbit_amplitude_meets_the_wall():
     grazes = branch.of_kind("grazing")
     assert len(grazes) == 1 and grazes[0].detail.startswith("wall")
     assert abs(grazes[0].parameter - amplitude) < 1e-7
+
+
+def test_neimark_sacker_angle_tells_a_pair_on_the_circle_from_a_neutral_saddle():
+    on_circle = [np.exp(0.7j), np.exp(-0.7j), 0.3]
+    assert abs(wl.neimark_sacker_angle(on_circle) - 0.7) < 1e-12
+    assert np.isnan(wl.neimark_sacker_angle([4.0, 0.25, 0.3]))          # real pair, product 1
+    assert np.isnan(wl.neimark_sacker_angle([1.3 * np.exp(0.7j), 1.3 * np.exp(-0.7j)]))

@@ -7,15 +7,13 @@ import pytest
 import walkerlab as wl
 from walkerlab.gaits import load_gait, stride_map
 from walkerlab.models.walker import walker_2d
-from walkerlab.results import cache_path
-from walkerlab.studies import paper1
+from walkerlab.results import CACHE_DIR
+from walkerlab.studies import paper1, study_path
 
 
 @pytest.mark.parametrize("name", sorted(paper1.STUDIES))
 def test_every_study_is_stored_for_the_current_code_and_data(name):
-    fn, inputs = paper1.STUDIES[name]
-    key = dict(inputs, _depends=paper1._inputs_digest(fn))
-    assert cache_path(name, key).is_file(), (
+    assert study_path(paper1.STUDIES, paper1._inputs_digest, name).is_file(), (
         f"{name} is not stored for the current code; run "
         f".venv/bin/python -m walkerlab.studies.paper1 {name}")
 
@@ -42,8 +40,8 @@ def test_one_point_of_the_symmetric_branch_is_recomputed():
 
 
 def test_no_stale_paper1_results_are_kept():
-    current = {cache_path(name, dict(inputs, _depends=paper1._inputs_digest(fn))).name
-               for name, (fn, inputs) in paper1.STUDIES.items()}
-    stored = {p.name for p in cache_path("x", {}).parent.glob("paper1-*.json")}
+    current = {study_path(paper1.STUDIES, paper1._inputs_digest, name).name
+               for name in paper1.STUDIES}
+    stored = {p.name for p in CACHE_DIR.glob("paper1-*.json")}
     assert stored <= current, (f"stale cached results {sorted(stored - current)}: delete them "
                                "(they belong to older code and are never read)")

@@ -8,8 +8,8 @@ import pytest
 import walkerlab as wl
 from walkerlab.foot_width import FootWidthMap
 from walkerlab.models.walker import walker_2d
-from walkerlab.results import cache_path, to_jsonable
-from walkerlab.studies import paper2
+from walkerlab.results import to_jsonable
+from walkerlab.studies import paper2, study_path
 
 
 @pytest.fixture(scope="module")
@@ -70,9 +70,7 @@ def test_lateral_block_jacobian_matches_the_full_jacobian(half):
 
 @pytest.mark.parametrize("name", sorted(paper2.STUDIES))
 def test_every_study_is_stored_for_the_current_code_and_data(name):
-    fn, inputs = paper2.STUDIES[name]
-    key = dict(inputs, _depends=paper2._digest(fn))
-    assert cache_path(name, key).is_file(), (
+    assert study_path(paper2.STUDIES, paper2._digest, name).is_file(), (
         f"{name} is not stored for the current code; run "
         f".venv/bin/python -m walkerlab.studies.paper2 {name}")
 

@@ -4,8 +4,7 @@ code, and one point of the post-grazing sweep is recomputed here and matches bit
 import numpy as np
 import pytest
 
-from walkerlab.results import cache_path
-from walkerlab.studies import paper3
+from walkerlab.studies import paper3, study_path
 
 
 @pytest.fixture(scope="module")
@@ -15,9 +14,7 @@ def setup():
 
 @pytest.mark.parametrize("name", sorted(paper3.STUDIES))
 def test_every_study_is_stored_for_the_current_code(name):
-    fn, inputs = paper3.STUDIES[name]
-    key = dict(inputs, _depends=paper3._inputs_digest(fn))
-    assert cache_path(name, key).is_file(), (
+    assert study_path(paper3.STUDIES, paper3._inputs_digest, name).is_file(), (
         f"{name} is not stored for the current code; run "
         f".venv/bin/python -m walkerlab.studies.paper3 {name}")
 

@@ -5,15 +5,12 @@ import numpy as np
 import pytest
 
 from walkerlab import control as C
-from walkerlab.results import cache_path
-from walkerlab.studies import paper5
+from walkerlab.studies import paper5, study_path
 
 
 @pytest.mark.parametrize("name", sorted(paper5.STUDIES))
 def test_every_study_is_stored_for_the_current_code(name):
-    fn, inputs = paper5.STUDIES[name]
-    key = dict(inputs, _depends=paper5._inputs_digest(fn))
-    assert cache_path(name, key).is_file(), (
+    assert study_path(paper5.STUDIES, paper5._inputs_digest, name).is_file(), (
         f"{name} is not stored for the current code; run "
         f".venv/bin/python -m walkerlab.studies.paper5 {name}")
 

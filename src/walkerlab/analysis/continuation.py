@@ -34,7 +34,7 @@ from .maps import Map, MapEvaluation
 from .orbits import PeriodicOrbit, find_periodic_orbit, orbit_from_evaluation
 
 __all__ = ["BranchPoint", "Bifurcation", "Branch", "BranchRecord", "continuation",
-           "switch_branch", "iterated_map"]
+           "switch_branch", "iterated_map", "neimark_sacker_angle"]
 
 TESTS = ("fold", "branch_point", "flip", "neimark_sacker")
 
@@ -278,6 +278,19 @@ def _tangent(J, t_prev=None):
     return t
 
 
+def neimark_sacker_angle(multipliers, tol: float = 0.05) -> float:
+    """Angle (rad, in [0, π]) of the complex pair of multipliers on the unit circle, or NaN.
+
+    A zero of the Neimark–Sacker test function with no complex pair within ``tol`` of the
+    unit circle is a neutral saddle (a real pair with product 1), not a bifurcation. A pair
+    at an angle near 0 or π is a strong resonance (1:1, 1:2) next to a fold or a flip, where
+    no invariant circle need be born; callers that need a torus should exclude those angles.
+    """
+    mu = np.asarray(multipliers, dtype=complex)
+    pair = [m for m in mu if abs(m.imag) > 1e-6 and abs(abs(m) - 1.0) < tol]
+    return float(abs(np.angle(pair[0]))) if pair else float("nan")
+
+
 def _ns_test(mu):
     prod = 1.0 + 0j
     for i in range(mu.size):
@@ -429,11 +442,10 @@ def _detect(prob, branch, k, step, detect, locate, tol, max_iter):
         if name.startswith("grazing:"):
             kind, detail = "grazing", name.split(":", 1)[1] + (f"; {detail}" if detail else "")
         elif name == "neimark_sacker":
-            mu = located.orbit.multipliers
-            pair = [m for m in mu if abs(m.imag) > 1e-6 and abs(abs(m) - 1.0) < 0.05]
-            if not pair:
+            angle = neimark_sacker_angle(located.orbit.multipliers)
+            if np.isnan(angle):
                 continue              # a neutral saddle (real pair with product 1)
-            detail = f"angle {abs(np.angle(pair[0])):.6f} rad" + (f"; {detail}" if detail else "")
+            detail = f"angle {angle:.6f} rad" + (f"; {detail}" if detail else "")
         elif name == "branch_point" and "fold" in detect and \
                 np.sign(a.tests["fold"]) != np.sign(b.tests["fold"]):
             continue                  # the fold is reported once, as a fold

@@ -9,11 +9,12 @@ helpers below."""
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Callable, Iterable
 
-from ..results import cached, to_jsonable
+from ..results import cache_path, cached, to_jsonable
 
-__all__ = ["run_study", "compute_studies", "study_main"]
+__all__ = ["run_study", "study_key", "study_path", "compute_studies", "study_main"]
 
 
 def run_study(studies: dict, digest: Callable, name: str) -> dict:
@@ -29,8 +30,18 @@ def run_study(studies: dict, digest: Callable, name: str) -> dict:
     name : str
     """
     fn, inputs = studies[name]
-    key = dict(inputs, _depends=digest(fn))
-    return cached(name, key, lambda: to_jsonable(fn(**inputs)))
+    return cached(name, study_key(studies, digest, name), lambda: to_jsonable(fn(**inputs)))
+
+
+def study_path(studies: dict, digest: Callable, name: str) -> Path:
+    """Where study ``name`` is stored for the current code (the file may not exist yet)."""
+    return cache_path(name, study_key(studies, digest, name))
+
+
+def study_key(studies: dict, digest: Callable, name: str) -> dict:
+    """The cache key of study ``name``: its default inputs and the digest of its code."""
+    fn, inputs = studies[name]
+    return dict(inputs, _depends=digest(fn))
 
 
 def compute_studies(run: Callable[[str], dict], names: Iterable[str]) -> None:
