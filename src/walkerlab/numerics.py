@@ -13,7 +13,8 @@ __all__ = ["FD_REL", "central_difference"]
 FD_REL = float(np.finfo(float).eps ** (1.0 / 3.0))
 
 
-def central_difference(fun: Callable[[np.ndarray], np.ndarray], v) -> np.ndarray:
+def central_difference(fun: Callable[[np.ndarray], np.ndarray], v, *,
+                       rel: float = FD_REL) -> np.ndarray:
     """Jacobian of ``fun`` at ``v`` by central differences.
 
     Parameters
@@ -21,17 +22,21 @@ def central_difference(fun: Callable[[np.ndarray], np.ndarray], v) -> np.ndarray
     fun : callable
         Maps an array of shape (k,) to an array of shape (m,) (a scalar counts as (1,)).
     v : array-like, shape (k,)
+    rel : float
+        Relative step (default :data:`FD_REL`, right when ``fun`` is accurate to rounding).
+        A function computed to a tolerance ``δ`` with curvature ``c`` wants about
+        ``(δ/c)^(1/3)``: smaller for a strongly curved map integrated tightly.
 
     Returns
     -------
     ndarray, shape (m, k)
-        Step ``FD_REL · max(|v_j|, 1)`` per column, rounded to a representable difference.
+        Step ``rel · max(|v_j|, 1)`` per column, rounded to a representable difference.
     """
     v = np.asarray(v, dtype=np.float64)
     w = v.copy()
     cols = []
     for j in range(v.size):
-        step = FD_REL * max(abs(v[j]), 1.0)
+        step = rel * max(abs(v[j]), 1.0)
         step = (v[j] + step) - v[j]
         w[j] = v[j] + step
         fp = np.atleast_1d(np.asarray(fun(w), dtype=np.float64)).copy()

@@ -33,11 +33,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import schur
 from scipy.optimize import linear_sum_assignment, minimize_scalar
 
 from ..analysis.orbits import PeriodicOrbit, multipliers_of
 from ..analysis.poincare import PoincareMap
 from ..errors import ConvergenceError, ModelError
+from .inputs import ControlInput, ParameterInput
 
 __all__ = ["ControlledMap", "ControlLinearisation", "FeedbackLaw", "place_multipliers",
            "root_locus", "minimise_spectral_radius", "multiplier_distance"]
@@ -109,7 +111,7 @@ class ControlLinearisation:
     u : float
         The nominal control value ``u*``.
     parameter : str
-        Name of the control parameter.
+        Name of the control (the parameter, or the :class:`ControlInput`'s name).
     coordinate_names : tuple of str
     """
 
@@ -196,10 +198,12 @@ class ControlledMap:
     ----------
     pmap : PoincareMap
         The uncontrolled return map; its parameters give the nominal control ``u*``.
-    parameter : str
-        The control parameter (it should enter only an event surface or a jump map, away
-        from Σ, for the control to act "through the discontinuity"; the linearisation is
-        right for any parameter).
+    control : str or ControlInput
+        The control: a parameter name (the control is that parameter), or a
+        :class:`~walkerlab.control.ControlInput` that sets several parameters from one
+        scalar (a foot turned about its ankle). It should act only on an event surface or
+        a jump map, away from Σ, for the control to act "through the discontinuity"; the
+        linearisation is right for any parameter.
     section_coordinate : str, optional
         Only when Σ is itself an event surface that moves with the control: a state that is
         not a map coordinate and that the section fixes, ``h_Σ(x, u) = 0`` (e.g. the hammer
@@ -215,31 +219,37 @@ class ControlledMap:
         without ``section_coordinate``.
     """
 
-    def __init__(self, pmap: PoincareMap, parameter: str, *,
+    def __init__(self, pmap: PoincareMap, control: str | ControlInput, *,
                  section_coordinate: str | None = None):
         self.pmap = pmap
         self.system = pmap.system
-        self.parameter = parameter
-        self.parameter_idx = pmap.parameter_index(parameter)
-        self.u_nominal = float(pmap.default_parameters()[self.parameter_idx])
+        self.control = ParameterInput(control) if isinstance(control, str) else control
+        if not isinstance(self.control, ControlInput):
+            raise ModelError(f"the control must be a parameter name or a ControlInput, got "
+                             f"{control!r}")
+        self.parameter = self.control.name
+        self.parameter_idx = np.array([pmap.parameter_index(n)
+                                       for n in self.control.parameters], dtype=np.int64)
+        self._base = pmap.default_parameters()[self.parameter_idx]
+        self.u_nominal = float(self.control.nominal(self._base))
         self.dim = pmap.dim
         self.coordinate_names = pmap.coordinate_names
         self.shift = pmap.shift.copy()
         sec = pmap.section_index
         hp = self.system.event_gradient_p(sec, pmap.reference, pmap.discrete_state(
             pmap.reference, pmap.default_parameters()), pmap.default_parameters())
-        moves = hp[self.parameter_idx] != 0.0
+        moves = bool(np.any(hp[self.parameter_idx] != 0.0))
         if section_coordinate is None:
             if moves:
-                raise ModelError(f"the section {pmap.section!r} moves with {parameter!r}: give "
-                                 "section_coordinate (the state the section fixes), or use a "
-                                 "section that does not depend on the control")
+                raise ModelError(f"the section {pmap.section!r} moves with {self.parameter!r}: "
+                                 "give section_coordinate (the state the section fixes), or use "
+                                 "a section that does not depend on the control")
             self.dep = None
             self._map = pmap
         else:
             if not moves:
                 raise ModelError(f"the section {pmap.section!r} does not depend on "
-                                 f"{parameter!r}; leave section_coordinate out")
+                                 f"{self.parameter!r}; leave section_coordinate out")
             dep = self.system.state_index(section_coordinate)
             if dep in pmap.free:
                 raise ModelError(f"{section_coordinate!r} is a map coordinate; the section "
@@ -253,8 +263,7 @@ class ControlledMap:
         z = np.asarray(z, dtype=float)
         if self.dep is None:
             return z
-        p = self.pmap.default_parameters()
-        p[self.parameter_idx] = self.u_nominal if u_prev is None else u_prev
+        p = self.parameters(self.u_nominal if u_prev is None else u_prev)
         x = self.pmap.full_state(z)
         sec = self.pmap.section_index
         s = self.pmap.discrete_state(x, p)
@@ -274,7 +283,7 @@ class ControlledMap:
     def parameters(self, u: float) -> np.ndarray:
         """The full parameter vector with the control at ``u``."""
         p = self.pmap.default_parameters()
-        p[self.parameter_idx] = u
+        p[self.parameter_idx] = self.control.values(u, self._base)
         return p
 
     def step(self, z, u: float, u_prev: float | None = None, *, full: bool = False):
@@ -315,10 +324,11 @@ class ControlledMap:
         z = np.asarray(orbit.z if isinstance(orbit, PeriodicOrbit) else orbit, dtype=float)
         w = self.lift(z)
         ev = self._map.evaluate(w, self.parameters(self.u_nominal), jacobian=True,
-                                params=(self.parameter,))
+                                params=self.control.parameters)
         n = self.dim
+        dp = self.control.derivative(self.u_nominal, self._base)
         A = ev.jacobian[:n, :n]
-        b = ev.param_jacobian[:n, 0]
+        b = ev.param_jacobian[:n, :] @ dp
         if self.dep is None:
             b_prev = np.zeros(self.dim)
         else:
@@ -329,7 +339,7 @@ class ControlledMap:
             s = self.pmap.discrete_state(x, p)
             sec = self.pmap.section_index
             hx = self.system.event_gradient(sec, x, s, p)
-            hu = self.system.event_gradient_p(sec, x, s, p)[self.parameter_idx]
+            hu = self.system.event_gradient_p(sec, x, s, p)[self.parameter_idx] @ dp
             column = ev.jacobian[:n, n]
             A = A - np.outer(column, hx[self.pmap.free]) / hx[self.dep]
             b_prev = -column * hu / hx[self.dep]
@@ -362,12 +372,18 @@ def _ackermann(A, b, targets):
 
 
 def place_multipliers(lin: ControlLinearisation, targets, *, law: str = "held",
-                      limit: float = np.inf, tol: float = 1e-9) -> FeedbackLaw:
+                      which: str = "all", limit: float = np.inf,
+                      tol: float = 1e-9) -> FeedbackLaw:
     """A feedback law that places the controlled multipliers (pole placement).
 
-    Only the controllable part of ``(A, b)`` can be moved; the uncontrollable multipliers
+    With ``which="all"`` every controllable multiplier is placed; the uncontrollable ones
     (e.g. the zero multipliers of a map whose image lies on a lower-dimensional set) stay
-    where they are and are not counted in ``targets``.
+    where they are and are not counted in ``targets``. With ``which="largest"`` only the
+    ``len(targets)`` multipliers of largest modulus are moved and every other one stays
+    exactly where it is: the gain lies in their left invariant subspace ``W`` (``k = W c``),
+    so ``Wᵀ(A + b kᵀ) = (Λ + Wᵀb cᵀ) Wᵀ`` and the complementary right invariant subspace
+    is untouched. This is the design for a high-dimensional map with a few unstable
+    multipliers (a walker's stride map), where placing all of them needs huge gains.
 
     Parameters
     ----------
@@ -382,6 +398,8 @@ def place_multipliers(lin: ControlLinearisation, targets, *, law: str = "held",
         ``u_k = u_{k−1} + kᵀ δz_k``, for a control that acts only through its change
         (``b₀ = −b``); the closed loop then has the targets and a neutral multiplier 1 (the
         offset of the control drifts without changing the motion's stability).
+    which : {"all", "largest"}
+        Place every controllable multiplier, or move only the ``len(targets)`` largest.
     limit : float
         Actuator range given to the law.
     tol : float
@@ -391,8 +409,9 @@ def place_multipliers(lin: ControlLinearisation, targets, *, law: str = "held",
     ------
     ModelError
         Wrong number of targets (the message gives the controllable dimension and the
-        multipliers that cannot be moved), an incremental law where ``b₀ ≠ −b``, or an
-        unknown ``law``.
+        multipliers that cannot be moved), an incremental law where ``b₀ ≠ −b``, an
+        unknown ``law`` or ``which``; with ``which="largest"``, a split of equal-modulus
+        multipliers (a complex pair) or leading multipliers the control cannot move.
     """
     targets = np.atleast_1d(np.asarray(targets, dtype=complex))
     if law == "held":
@@ -405,6 +424,20 @@ def place_multipliers(lin: ControlLinearisation, targets, *, law: str = "held",
         A, b = lin.A, lin.b
     else:
         raise ModelError(f"law must be 'held' or 'incremental', got {law!r}")
+    if which == "largest":
+        k = _place_leading(A, b, targets, tol)
+    elif which == "all":
+        k = _place_all(A, b, targets, tol)
+    else:
+        raise ModelError(f"which must be 'all' or 'largest', got {which!r}")
+    if law == "incremental":
+        return lin.law(k, kappa=1.0, limit=limit)
+    if lin.hidden_state:
+        return lin.law(k[:-1], kappa=float(k[-1]), limit=limit)
+    return lin.law(k, limit=limit)
+
+
+def _place_all(A, b, targets, tol):
     Q = _controllable_basis(A, b, tol)
     r = Q.shape[1]
     if targets.size != r:
@@ -413,13 +446,32 @@ def place_multipliers(lin: ControlLinearisation, targets, *, law: str = "held",
         raise ModelError(f"{targets.size} target multipliers given, but the control can move "
                          f"{r} of the {A.shape[0]} (the others stay at "
                          f"{np.round(fixed, 6).tolist()}); give {r} targets")
-    kc = _ackermann(Q.T @ A @ Q, Q.T @ b, targets)
-    k = Q @ kc
-    if law == "incremental":
-        return lin.law(k, kappa=1.0, limit=limit)
-    if lin.hidden_state:
-        return lin.law(k[:-1], kappa=float(k[-1]), limit=limit)
-    return lin.law(k, limit=limit)
+    return Q @ _ackermann(Q.T @ A @ Q, Q.T @ b, targets)
+
+
+def _place_leading(A, b, targets, tol):
+    """Gain moving the ``len(targets)`` largest-modulus eigenvalues of ``A`` to ``targets``
+    and leaving the others in place (see :func:`place_multipliers`)."""
+    r = targets.size
+    n = A.shape[0]
+    if not 0 < r <= n:
+        raise ModelError(f"give between 1 and {n} target multipliers, got {r}")
+    moduli = np.sort(np.abs(np.linalg.eigvals(A)))[::-1]
+    if r < n and moduli[r - 1] - moduli[r] <= 1e-9 * max(moduli[0], 1e-300):
+        raise ModelError(f"the {r} largest multipliers cannot be separated from the next one "
+                         f"(moduli {np.round(moduli[:r + 1], 9).tolist()}): a complex pair is "
+                         f"moved together, so give {r + 1} or {r - 1} targets")
+    threshold = 0.5 * (moduli[r - 1] + moduli[r]) if r < n else -1.0
+    T, Z, sdim = schur(A.T, output="real", sort=lambda re, im: np.hypot(re, im) > threshold)
+    if sdim != r:
+        raise ModelError(f"could not isolate the {r} largest multipliers (got {sdim})")
+    W = Z[:, :r]
+    lam, beta = T[:r, :r].T, W.T @ b
+    if _controllable_basis(lam, beta, tol).shape[1] < r:
+        raise ModelError(f"the control cannot move the leading multipliers "
+                         f"{np.round(np.linalg.eigvals(lam), 6).tolist()}: the input has no "
+                         "component along their left eigenvectors; use another control")
+    return W @ _ackermann(lam, beta, targets)
 
 
 def root_locus(lin: ControlLinearisation, law: FeedbackLaw, scales) -> np.ndarray:

@@ -16,11 +16,11 @@ import numpy as np
 
 from ..analysis.orbits import multipliers_of
 from ..errors import ModelError, WalkerlabError
-from ..numerics import central_difference
+from ..numerics import FD_REL, central_difference
 from .discontinuity import ControlledMap, FeedbackLaw
 
 __all__ = ["ControlRun", "simulate_control", "measure_multipliers", "Basin",
-           "basin_of_attraction"]
+           "basin_of_attraction", "returns_to_orbit"]
 
 Schedule = FeedbackLaw | None | Callable[[int], FeedbackLaw | None]
 
@@ -123,7 +123,8 @@ def simulate_control(cmap: ControlledMap, z0, cycles: int, schedule: Schedule = 
                       np.array(times), trajs, error)
 
 
-def measure_multipliers(cmap: ControlledMap, law: FeedbackLaw) -> tuple[np.ndarray, np.ndarray]:
+def measure_multipliers(cmap: ControlledMap, law: FeedbackLaw, *,
+                        rel: float = FD_REL) -> tuple[np.ndarray, np.ndarray]:
     """Multipliers of the controlled orbit measured from simulations of the controlled system.
 
     The closed-loop return map — the law chooses ``u_k`` on Σ, the hybrid system is
@@ -131,6 +132,16 @@ def measure_multipliers(cmap: ControlledMap, law: FeedbackLaw) -> tuple[np.ndarr
     the law's reference orbit. Its state is ``z`` or, when the previous control acts (Σ moves
     with the control, or ``κ ≠ 0``), ``(z, u_{k−1})``: the same coordinates as
     :meth:`ControlLinearisation.closed_loop`, so the two spectra compare one to one.
+
+    Parameters
+    ----------
+    cmap : ControlledMap
+    law : FeedbackLaw
+    rel : float
+        Relative step of the differences (:func:`walkerlab.numerics.central_difference`).
+        A strongly curved map (a walker's stride map, where a hip-height change loads a
+        stiff ground spring) needs a smaller step than the default, and then tight
+        integration tolerances so that the differences are not noise.
 
     Returns
     -------
@@ -149,8 +160,58 @@ def measure_multipliers(cmap: ControlledMap, law: FeedbackLaw) -> tuple[np.ndarr
         return np.append(image, u) if augmented else image
 
     w0 = np.append(law.z_ref, law.u_ref) if augmented else law.z_ref.copy()
-    J = central_difference(closed_loop, w0)
+    J = central_difference(closed_loop, w0, rel=rel)
     return multipliers_of(J)[0], J
+
+
+def returns_to_orbit(cmap: ControlledMap, law: FeedbackLaw | None, z0, z_ref, *,
+                     cycles: int = 60, tol: float = 1e-6, escape: float = np.inf,
+                     u_prev: float | None = None) -> tuple[bool, int, bool]:
+    """Whether the (controlled) motion from ``z0`` reaches the orbit ``z_ref``: one point of
+    a basin of attraction (:func:`basin_of_attraction`, or a parallel
+    :func:`walkerlab.sweep.sweep` over starts).
+
+    Parameters
+    ----------
+    cmap : ControlledMap
+    law : FeedbackLaw or None
+        Applied at every return (``None``: the nominal control held).
+    z0, z_ref : array-like
+        Start and orbit on Σ (map coordinates).
+    cycles : int
+        Returns allowed.
+    tol : float
+        Convergence threshold on ``max|z − z_ref|``.
+    escape : float
+        Stop early (not converged) when ``max|z − z_ref|`` exceeds this.
+    u_prev : float, optional
+        Control of the return before the first (default: the law's reference, or nominal).
+
+    Returns
+    -------
+    converged : bool
+    returns : int
+        Returns needed (−1 when not converged).
+    failed : bool
+        The simulation stopped with an error (a fall, Zeno impacts, section not reached).
+    """
+    z = np.asarray(z0, dtype=float).copy()
+    z_ref = np.asarray(z_ref, dtype=float)
+    if u_prev is None:
+        u_prev = cmap.u_nominal if law is None else law.u_ref
+    for k in range(cycles + 1):
+        d = float(np.max(np.abs(z - z_ref)))
+        if d < tol:
+            return True, k, False
+        if d > escape or k == cycles:
+            return False, -1, False
+        u = cmap.u_nominal if law is None else law.control(z, u_prev)
+        try:
+            z = cmap.step(z, u, u_prev)
+        except WalkerlabError:
+            return False, -1, True
+        u_prev = u
+    return False, -1, False
 
 
 @dataclass(frozen=True)
@@ -231,24 +292,11 @@ def basin_of_attraction(cmap: ControlledMap, law: FeedbackLaw | None, axes, valu
     converged = np.zeros((vb.size, va.size), dtype=bool)
     returns = np.full((vb.size, va.size), -1, dtype=np.int64)
     failed = np.zeros((vb.size, va.size), dtype=bool)
+    u_ref = cmap.u_nominal if law is None else law.u_ref
     for r, b in enumerate(vb):
         for c, a in enumerate(va):
             z = start.copy()
             z[ia], z[ib] = a, b
-            u_last = cmap.u_nominal if law is None else law.u_ref
-            for k in range(cycles + 1):
-                d = float(np.max(np.abs(z - z_ref)))
-                if d < tol:
-                    converged[r, c] = True
-                    returns[r, c] = k
-                    break
-                if d > escape or k == cycles:
-                    break
-                u = cmap.u_nominal if law is None else law.control(z, u_last)
-                try:
-                    z = cmap.step(z, u, u_last)
-                except WalkerlabError:
-                    failed[r, c] = True
-                    break
-                u_last = u
+            converged[r, c], returns[r, c], failed[r, c] = returns_to_orbit(
+                cmap, law, z, z_ref, cycles=cycles, tol=tol, escape=escape, u_prev=u_ref)
     return Basin(tuple(axes), (va, vb), converged, returns, failed, z_ref)

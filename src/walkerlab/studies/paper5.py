@@ -3,7 +3,7 @@ studies behind the chapter.
 
 :func:`printer` and :func:`hopper` set up the two models on their stroboscopic sections with
 their periodic motions; the basins of attraction on fine grids take minutes, so the chapter
-loads them with :func:`run` (stored by :func:`walkerlab.results.cached` in ``data/cache/``
+loads them with :func:`run` (stored by :func:`walkerlab.studies.run_study` in ``data/cache/``
 under a hash of their inputs and of the code they run) and recomputes a few points live.
 Recompute them with::
 
@@ -12,7 +12,6 @@ Recompute them with::
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import inspect
 import sys
@@ -22,7 +21,7 @@ import numpy as np
 
 from ..analysis.orbits import find_periodic_orbit
 from ..analysis.poincare import PoincareMap
-from ..control import discontinuity, simulation
+from ..control import discontinuity, inputs, simulation
 from ..control.discontinuity import ControlledMap, place_multipliers
 from ..control.simulation import basin_of_attraction
 from ..hybrid import core
@@ -30,10 +29,10 @@ from ..models import braille_printer as printer_module
 from ..models import hopping_robot as hopper_module
 from ..models.braille_printer import braille_printer
 from ..models.hopping_robot import hopping_contact, hopping_robot
-from ..results import cached, to_jsonable
+from . import run_study, study_main
 
 __all__ = ["INTEGRATOR", "printer", "hopper", "printer_basins", "hopper_basins", "STUDIES",
-           "run", "main"]
+           "run"]
 
 #: integrator tolerances of every return map of the chapter
 INTEGRATOR = {"rtol": 1e-10, "atol": 1e-12}
@@ -152,7 +151,7 @@ def _inputs_digest(fn) -> str:
     """Hash of the code a study runs besides its arguments: itself, the control modules, the
     two models and the integrator core."""
     h = hashlib.sha256(inspect.getsource(sys.modules[__name__]).encode())
-    for module in (discontinuity, simulation, printer_module, hopper_module, core):
+    for module in (discontinuity, inputs, simulation, printer_module, hopper_module, core):
         h.update(inspect.getsource(module).encode())
     h.update(fn.__name__.encode())
     return h.hexdigest()[:16]
@@ -160,21 +159,8 @@ def _inputs_digest(fn) -> str:
 
 def run(name: str) -> dict:
     """A study's result from the cache (computed and stored if absent)."""
-    fn, inputs = STUDIES[name]
-    key = dict(inputs, _depends=_inputs_digest(fn))
-    return cached(name, key, lambda: to_jsonable(fn(**inputs)))
-
-
-def main(argv=None) -> int:
-    """Compute (or load) the named studies, default all, printing where each came from."""
-    parser = argparse.ArgumentParser(description="compute and cache the paper-5 studies")
-    parser.add_argument("names", nargs="*", help=f"studies (default all): {', '.join(STUDIES)}")
-    for name in parser.parse_args(argv).names or STUDIES:
-        res = run(name)
-        how = "from the cache" if res["_from_cache"] else f"computed in {res['_seconds']:.0f} s"
-        print(f"{name}: {how}", flush=True)
-    return 0
+    return run_study(STUDIES, _inputs_digest, name)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(study_main(STUDIES, run, "compute and cache the paper-5 studies"))
