@@ -1,0 +1,258 @@
+"""Paper 6 (low-cost control of repetitive gait): the controlled gaits behind the chapter.
+
+The gaits controlled here, each on the stride map from ``left_swing`` with the left foot
+turned about its ankle once per stride (:func:`walkerlab.gait_control.foot_control_map`):
+
+* ``"A"``, ``"C"``: the most unstable symmetric gaits of the 2D walker that the paper-1
+  slope continuation found — on the branch beyond the fold near γ = 0.078 (``A``) and on
+  the short unstable stretch near γ = 0.040 (``C``); refined here by Newton shooting;
+* ``"3d"``: the 3D toe-line walker's gait (stored reference gait), its foot turned in yaw
+  (roll is a poor control there: it lifts one toe point and lowers the other, and its
+  effect is large and so strongly curved that a turn of 1e-4 rad already misses the linear
+  prediction by 17 %);
+* ``"limping"`` and ``"symmetric"``: the two gaits of the softer-kneed 2D walker at
+  γ = 0.048 (the stored limping gait is stable, the symmetric one unstable), for switching.
+
+The measured multipliers (central differences of the simulated closed loop) and the basin
+slice take minutes, so the chapter loads them with :func:`run` (stored under a hash of
+their inputs and code in ``data/cache/``). Recompute them with::
+
+    .venv/bin/python -m walkerlab.studies.paper6          # writes data/cache/paper6-*.json
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import inspect
+import sys
+from types import SimpleNamespace
+
+import numpy as np
+
+from .. import gait_control, gaits
+from ..analysis.orbits import find_periodic_orbit
+from ..control import discontinuity, inputs, simulation
+from ..control.discontinuity import FeedbackLaw, multiplier_distance, place_multipliers
+from ..control.simulation import measure_multipliers, returns_to_orbit, simulate_control
+from ..gait_control import foot_control_map, switch_audit
+from ..gaits import load_gait, stride_map
+from ..hybrid import core
+from ..models import walker as walker_module
+from ..models.walker import walker_2d
+from ..sweep import grid, sweep
+from . import paper1, run_study, study_main
+
+__all__ = ["controlled_gait", "TARGETS", "LIMIT", "MEASUREMENT", "gain_study", "basin_slice",
+           "STUDIES", "run"]
+
+#: controlled multipliers the designs put the unstable ones at, largest first (as many as
+#: there are unstable ones; distinct, and apart from the multipliers left in place, because
+#: a repeated or nearly repeated multiplier is ill-conditioned and cannot be measured)
+TARGETS = (0.3, 0.2, 0.4)
+#: largest foot turn per stride (rad) allowed to the laws of the walks and the basin
+LIMIT = 0.1
+#: gain scales (multiples of the designed gain) at which multipliers are measured
+SCALES = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5)
+#: how multipliers are measured: central differences of the simulated closed loop with this
+#: relative step, integrated to these tolerances. The stride map is strongly curved (a
+#: hip-height change loads the stiff ground spring), so the default step (6e-6) has a
+#: truncation error of about 1e-3 in the multipliers; 3e-7 with tolerances 1e-12 brings it
+#: to about 1e-5 (the chapter shows the convergence).
+MEASUREMENT = {"rel": 3e-7, "integrator": {"rtol": 1e-12, "atol": 1e-13}}
+
+
+def _branch_gait(branch: str):
+    """The most unstable point of a paper-1 symmetric branch: (gamma, half-map state)."""
+    rec = paper1.run("paper1-symmetric-branches")[branch]
+    m = np.asarray(rec["multipliers"])
+    radius = np.hypot(m[..., 0], m[..., 1]).max(axis=1)
+    i = int(np.argmax(radius))
+    return float(rec["parameter_values"][i]), np.asarray(rec["z"][i])
+
+
+@functools.lru_cache(maxsize=None)
+def controlled_gait(name: str, axis: str = "pitch") -> SimpleNamespace:
+    """A gait with its foot-turn control map (built once per process).
+
+    Parameters
+    ----------
+    name : {"A", "C", "3d", "limping", "symmetric"}
+        See the module docstring.
+    axis : {"pitch", "roll", "yaw"}
+        The foot's rotation axis (the 3D gait is studied in yaw).
+
+    Returns
+    -------
+    SimpleNamespace
+        ``walker``, ``x`` (full state on ``left_swing``), ``orbit`` (on the stride map),
+        ``axis``, ``cmap`` (:class:`~walkerlab.control.ControlledMap`), ``lin`` (its linearisation),
+        ``parameters`` (the walker's overrides).
+    """
+    if name in ("A", "C"):
+        gamma, z_half = _branch_gait("up" if name == "A" else "down")
+        walker, params = walker_2d(gamma=gamma), {"gamma": gamma}
+        x = np.array(load_gait("2d_symmetric").x)
+        x[stride_map(walker, reference=x).free] = z_half
+    elif name == "3d":
+        rec = load_gait("3d_toe_line")
+        walker, params, x = rec.walker(), dict(rec.parameters), np.array(rec.x)
+    elif name in ("limping", "symmetric"):
+        rec = load_gait("2d_limping")
+        walker, params, x = rec.walker(), dict(rec.parameters), np.array(rec.x)
+        if name == "symmetric":
+            half = stride_map(walker, symmetric=True, reference=x)
+            x[half.free] = find_periodic_orbit(half, x[half.free]).z
+    else:
+        raise KeyError(f"unknown gait {name!r}: A, C, 3d, limping or symmetric")
+    fmap = stride_map(walker, reference=x)
+    orbit = find_periodic_orbit(fmap, x[fmap.free])
+    x[fmap.free] = orbit.z
+    cmap = foot_control_map(walker, x, axis=axis)
+    return SimpleNamespace(walker=walker, x=x, orbit=orbit, cmap=cmap, axis=axis,
+                           lin=cmap.linearise(orbit.z), parameters=params)
+
+
+def _design(setup, limit=np.inf):
+    """The law moving the unstable multipliers to :data:`TARGETS`, the rest left in place."""
+    n_unstable = int(np.sum(np.abs(setup.lin.open_loop_multipliers) > 1.0))
+    return place_multipliers(setup.lin, TARGETS[:n_unstable], which="largest", limit=limit)
+
+
+def measurement_map(setup):
+    """The gait's controlled map integrated to the tolerances of :data:`MEASUREMENT`."""
+    return foot_control_map(setup.walker, setup.x, axis=setup.axis,
+                            integrator=MEASUREMENT["integrator"])
+
+
+def gain_study(name: str, axis: str = "pitch", scales=SCALES, start: str = "u9",
+               kick: float = 0.02, strides: int = 40, steps=(MEASUREMENT["rel"],)) -> dict:
+    """Predicted and measured multipliers of one gait against the gain, and a controlled
+    walk from a perturbed start (with the same start uncontrolled).
+
+    Parameters
+    ----------
+    name, axis
+        As :func:`controlled_gait`.
+    scales : sequence of float
+        Multiples of the designed gain at which the closed loop is measured.
+    start : str
+        Map coordinate perturbed for the walks.
+    kick : float
+        Its perturbation.
+    strides : int
+        Length of the walks.
+    steps : sequence of float
+        Relative difference steps of the measurements: the first at every scale, the others
+        at the designed gain only (a convergence check of the measurement).
+
+    Returns
+    -------
+    dict
+        ``gamma`` (when on the slope branch), ``z``, ``period``, ``open_loop``, ``gain``,
+        ``scales``, ``predicted`` and ``measured`` (multipliers at each scale, complex as
+        pairs), ``distance`` (worst paired disagreement of the four largest),
+        ``step_check`` (step -> that distance at the designed gain), the walks
+        ``controlled`` / ``free`` (``distance``, ``u``, ``time``, ``error``) and the switch
+        audit of the controlled walk (``work``, ``foot_force``, ``clearance_after``).
+    """
+    setup = controlled_gait(name, axis)
+    law = _design(setup)
+    tight = measurement_map(setup)
+    predicted, measured, distance = [], [], []
+    for s in scales:
+        pred = setup.lin.multipliers(law.scaled(s))
+        meas = measure_multipliers(tight, law.scaled(s), rel=steps[0])[0]
+        predicted.append(np.asarray(pred, dtype=complex))
+        measured.append(np.asarray(meas, dtype=complex))
+        distance.append(multiplier_distance(pred[:4], meas[:4]))
+    designed = setup.lin.multipliers(law)
+    step_check = {f"{h:g}": multiplier_distance(
+        designed[:4], measure_multipliers(tight, law, rel=h)[0][:4]) for h in steps[1:]}
+    z0 = setup.orbit.z.copy()
+    z0[setup.cmap.coordinate_names.index(start)] += kick
+    limited = FeedbackLaw(law.gain, law.z_ref, law.u_ref, limit=LIMIT)
+    walks = {}
+    for key, schedule in (("controlled", limited), ("free", None)):
+        r = simulate_control(setup.cmap, z0, strides, schedule)
+        walks[key] = dict(distance=r.distance(setup.orbit.z), u=r.u, time=r.time,
+                          error=None if r.error is None else str(r.error))
+        if key == "controlled":
+            audit = switch_audit(setup.cmap, r)
+    return dict(parameters=setup.parameters, z=setup.orbit.z, period=setup.orbit.time,
+                open_loop=np.asarray(setup.lin.open_loop_multipliers, dtype=complex),
+                gain=law.gain, scales=list(scales), predicted=predicted, measured=measured,
+                distance=distance, step_check=step_check, start=start, kick=kick, **walks,
+                audit=dict(work=audit.work, foot_force=audit.foot_force,
+                           clearance_after=audit.clearance_after,
+                           angle_change=audit.angle_change))
+
+
+def _basin_point(name: str, axis: str, axes: list, da: float, db: float, cycles: int,
+                 tol: float, escape: float) -> dict:
+    """One start of the basin slice (run on a worker; the gait is built once per process)."""
+    setup = controlled_gait(name, axis)
+    law = _design(setup, limit=LIMIT)
+    z0 = setup.orbit.z.copy()
+    names = setup.cmap.coordinate_names
+    z0[names.index(axes[0])] += da
+    z0[names.index(axes[1])] += db
+    converged, returns, failed = returns_to_orbit(setup.cmap, law, z0, setup.orbit.z,
+                                                  cycles=cycles, tol=tol, escape=escape)
+    return dict(converged=float(converged), returns=float(returns), failed=float(failed))
+
+
+def basin_slice(name: str = "A", axis: str = "pitch", axes=("u1", "u9"),
+                ranges=((-0.04, 0.04), (-0.25, 0.25)), n: int = 21, cycles: int = 60,
+                tol: float = 1e-5, escape: float = 0.2, workers: int = 2) -> dict:
+    """Which perturbed starts the controlled gait recovers from, on a slice of two map
+    coordinates through the gait (the law of :func:`gain_study`, foot turns limited to
+    :data:`LIMIT`), evaluated in parallel with :func:`walkerlab.sweep.sweep`.
+
+    Returns
+    -------
+    dict
+        ``axes``, ``offsets`` (the two grids of perturbations), ``converged``, ``returns``
+        and ``failed`` (rows along the second axis), ``seconds``.
+    """
+    offsets = [np.linspace(lo, hi, n) for lo, hi in ranges]
+    pts = grid(db=offsets[1], da=offsets[0])
+    res = sweep(_basin_point, pts, kwargs=dict(name=name, axis=axis, axes=list(axes),
+                                               cycles=cycles, tol=tol, escape=escape),
+                workers=workers, progress=False)
+    return dict(axes=list(axes), offsets=offsets, converged=res["converged"] > 0.5,
+                returns=res["returns"], failed=res["failed"] > 0.5, seconds=res.seconds)
+
+
+#: name -> (function, default inputs) of every cached study of the chapter
+STUDIES = {
+    "paper6-gain-A": (gain_study, {"name": "A", "steps": (3e-7, 1e-6, 6e-6)}),
+    "paper6-gain-C": (gain_study, {"name": "C", "kick": 0.005}),
+    "paper6-gain-3d": (gain_study, {"name": "3d", "axis": "yaw", "scales": (0.5, 1.0, 1.5),
+                                    "kick": 0.005, "strides": 30,
+                                    "steps": (3e-7, 1e-6, 6e-6)}),
+    "paper6-basin-A": (basin_slice, {}),
+}
+
+
+def _inputs_digest(fn) -> str:
+    """Hash of what a study depends on besides its arguments: this module, the control and
+    gait-control modules, the walker models and stored gaits, the integrator core, and the
+    paper-1 slope branches the 2D gaits start from."""
+    h = hashlib.sha256(inspect.getsource(sys.modules[__name__]).encode())
+    for module in (discontinuity, inputs, simulation, gait_control, gaits, walker_module, core):
+        h.update(inspect.getsource(module).encode())
+    for path in sorted(gaits.DATA_DIR.glob("*.json")):
+        h.update(path.read_bytes())
+    h.update(paper1._inputs_digest(paper1.symmetric_branches).encode())
+    h.update(fn.__name__.encode())
+    return h.hexdigest()[:16]
+
+
+def run(name: str) -> dict:
+    """A study's result from the cache (computed and stored if absent)."""
+    return run_study(STUDIES, _inputs_digest, name)
+
+
+if __name__ == "__main__":
+    sys.exit(study_main(STUDIES, run, "compute and cache the paper-6 studies"))

@@ -1,0 +1,41 @@
+"""The paper-6 studies stored in data/cache: each one's stored result exists for the current
+code, the chapter's gaits are what the studies say, and stored results are recomputed."""
+
+import inspect
+
+import numpy as np
+import pytest
+
+from walkerlab import control as C
+from walkerlab.studies import paper6, study_path
+
+
+@pytest.mark.parametrize("name", sorted(paper6.STUDIES))
+def test_every_study_is_stored_for_the_current_code(name):
+    assert study_path(paper6.STUDIES, paper6._inputs_digest, name).is_file(), (
+        f"{name} is not stored for the current code; run "
+        f".venv/bin/python -m walkerlab.studies.paper6 {name}")
+
+
+def test_gait_A_is_highly_unstable_and_its_stored_walk_is_recomputed():
+    g = paper6.controlled_gait("A")
+    assert g.orbit.n_unstable == 1 and g.orbit.spectral_radius > 2
+    stored = paper6.run("paper6-gain-A")
+    law = C.place_multipliers(g.lin, paper6.TARGETS[:1], which="largest", limit=paper6.LIMIT)
+    z0 = g.orbit.z.copy()
+    z0[g.cmap.coordinate_names.index(stored["start"])] += stored["kick"]
+    run = C.simulate_control(g.cmap, z0, 5, law)
+    np.testing.assert_array_equal(run.u, np.asarray(stored["controlled"]["u"])[:5])
+
+
+def test_a_point_of_the_stored_basin_is_recomputed():
+    basin = paper6.run("paper6-basin-A")
+    conv = np.asarray(basin["converged"])
+    r, c = np.argwhere(conv)[-1]
+    defaults = {k: v.default for k, v in inspect.signature(paper6.basin_slice).parameters.items()}
+    defaults.update(paper6.STUDIES["paper6-basin-A"][1])
+    point = paper6._basin_point(defaults["name"], defaults["axis"], list(defaults["axes"]),
+                                basin["offsets"][0][c], basin["offsets"][1][r],
+                                cycles=defaults["cycles"], tol=defaults["tol"],
+                                escape=defaults["escape"])
+    assert point["converged"] == 1.0 and point["returns"] == basin["returns"][r][c]
