@@ -45,3 +45,16 @@ def test_no_stale_paper1_results_are_kept():
     stored = {p.name for p in CACHE_DIR.glob("paper1-*.json")}
     assert stored <= current, (f"stale cached results {sorted(stored - current)}: delete them "
                                "(they belong to older code and are never read)")
+
+
+def test_the_stored_soft_knee_grazing_gait_is_a_gait_that_grazes():
+    from walkerlab.gait_measures import swing_clearance
+    sg = paper1.run("paper1-soft-knee-grazing")
+    rec = load_gait("2d_limping")
+    w = rec.walker()
+    g = sg["grazing"]["gamma"]
+    fmap = stride_map(w, reference=np.array(rec.x), p={"gamma": g})
+    z = np.asarray(sg["grazing"]["z"])
+    assert np.max(np.abs(fmap(z) - z)) < 1e-8
+    clearance = swing_clearance(w, fmap.full_state(z), 2.5 * sg["grazing"]["time"], p={"gamma": g})
+    assert 0 < clearance["min"] < 1e-5

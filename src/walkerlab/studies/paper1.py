@@ -23,6 +23,7 @@ from . import compute_studies, run_study, study_main
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "quasiperiodic_section", "quasiperiodic_gait", "hip_track", "gait_classification",
+           "soft_knee_grazing",
            "STUDIES", "compute_all"]
 
 BRANCH_OPTIONS = dict(ds=0.3, ds_max=1.0, scale=0.01, progress=False)
@@ -242,6 +243,47 @@ def gait_classification() -> dict:
     return dict(rows=rows)
 
 
+def soft_knee_grazing(max_points: int = 12, past=(1e-5, 1e-4, 1e-3),
+                      strides: int = 40) -> dict:
+    """The soft-knee 2D walker's stable limping gait (the stored reference gait, knee
+    stiffness 800 N·m/rad) continued down in slope: the branch passes the pitchfork onto the
+    stable symmetric gait, whose swing foot then comes down to the ground before its knee
+    locks (grazing), where the continuation stops (beyond it the gait does not exist).
+    Then, from the last (grazing) gait, the stride map iterated at slopes ``past`` below it.
+
+    Returns
+    -------
+    dict
+        ``branch`` (record), ``grazing`` (``gamma``, ``z``, ``time``, ``multipliers`` of the
+        last point) and ``past`` (per slope offset: ``gamma``, ``strides`` completed,
+        ``error``, the section iterates ``z``).
+    """
+    rec = load_gait("2d_limping")
+    walker = rec.walker()
+    fmap = rec.map(walker)
+    branch = continuation(fmap, rec.refind(walker), "gamma", direction=-1,
+                          max_points=max_points, bounds=(0.03, 0.09), **BRANCH_OPTIONS)
+    record = branch.to_record().as_dict()
+    z_graze = np.asarray(record["z"][-1])
+    g_graze = float(record["parameter_values"][-1])
+    runs = []
+    for offset in past:
+        fm = stride_map(walker, reference=fmap.full_state(z_graze),
+                        p={"gamma": g_graze - offset})
+        iterates, error = [z_graze], None
+        for _ in range(strides):
+            try:
+                iterates.append(fm(iterates[-1]))
+            except WalkerlabError as exc:
+                error = str(exc)
+                break
+        runs.append(dict(gamma=g_graze - offset, strides=len(iterates) - 1, error=error,
+                         z=np.array(iterates)))
+    return dict(branch=record, past=runs,
+                grazing=dict(gamma=g_graze, z=z_graze, time=record["times"][-1],
+                             multipliers=record["multipliers"][-1]))
+
+
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
     "paper1-symmetric-branches": (symmetric_branches, {}),
@@ -253,6 +295,7 @@ STUDIES = {
     "paper1-hip-width-down": (hip_width_branch, {"start": "3d_toe_line", "direction": -1}),
     "paper1-quasiperiodic": (quasiperiodic_gait, {}),
     "paper1-classification": (gait_classification, {}),
+    "paper1-soft-knee-grazing": (soft_knee_grazing, {}),
 }
 
 
