@@ -185,15 +185,24 @@ def draw_walker(walker, x, ax=None, *, p=None, view: str = "side", alpha: float 
         hip = _view(chain[0], view)
         artists += ax.plot([hip[0], knee[0]], [hip[1], knee[1]], "-", color=col, lw=3,
                            alpha=alpha, solid_capstyle="round")
+        base = knee
+        if "ankle_" + side in sk:                 # articulated feet: shank to the ankle
+            base = _view(sk["ankle_" + side], view)
+            artists += ax.plot([knee[0], base[0]], [knee[1], base[1]], "-", color=col, lw=2,
+                               alpha=alpha)
         for f in feet:
             fp = _view(f, view)
-            artists += ax.plot([knee[0], fp[0]], [knee[1], fp[1]], "-", color=col, lw=2,
+            artists += ax.plot([base[0], fp[0]], [base[1], fp[1]], "-", color=col, lw=2,
                                alpha=alpha)
             artists += ax.plot([fp[0]], [fp[1]], "o", color=col, ms=3, alpha=alpha)
     hl, hr = _view(sk["hip_L"], view), _view(sk["hip_R"], view)
     artists += ax.plot([hl[0], hr[0]], [hl[1], hr[1]], "k-", lw=3, alpha=alpha)
     c = _view(hc, view)
     artists += ax.plot([c[0]], [c[1]], "ko", ms=7, alpha=alpha)
+    if "torso" in sk:                             # a torso centre of mass off the hip line
+        t = _view(sk["torso"], view)
+        artists += ax.plot([c[0], t[0]], [c[1], t[1]], "k-", lw=2, alpha=alpha)
+        artists += ax.plot([t[0]], [t[1]], "s", color="0.3", ms=5, alpha=alpha)
     if ground and view != "top":
         ax.axhline(0.0, color="0.4", lw=1)
     ax.set_aspect("equal")

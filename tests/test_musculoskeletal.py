@@ -1,0 +1,208 @@
+"""Paper 7's model: the Hill-type muscles, the extended Kane derivation (articulated feet,
+torso offset) and the musculoskeletal walker built from the passive walkers' kernels."""
+
+import hashlib
+import math
+
+import numpy as np
+import pytest
+
+from walkerlab import integrate
+from walkerlab.errors import ModelError
+from walkerlab.mechanics.walker_equations import derive_walker
+from walkerlab.models import muscles as mus
+from walkerlab.models import musculoskeletal as msk
+from walkerlab.models import walker as W
+
+SHARED = np.array([q.value for q in mus.SHARED_PARAMETERS])
+W_, C_, N_, K_, EPS, BETA = (SHARED[1], SHARED[2], SHARED[3], SHARED[4], SHARED[5], SHARED[6])
+
+
+def _block(muscle):
+    return np.array([q.value for q in mus.muscle_parameters([muscle])])
+
+
+# ---- Hill-type relations -------------------------------------------------------------------
+
+def test_force_length_peaks_at_optimal_length():
+    ls = np.linspace(0.3, 1.7, 1401)
+    f = np.array([mus.force_length(v, W_, C_) for v in ls])
+    assert ls[np.argmax(f)] == pytest.approx(1.0)
+    assert mus.force_length(1.0, W_, C_) == 1.0
+    assert mus.force_length(1.0 + W_, W_, C_) == pytest.approx(0.05)
+    assert mus.force_length(1.0 - W_, W_, C_) == pytest.approx(0.05)
+
+
+def test_force_velocity_limits():
+    assert mus.force_velocity(0.0, K_, N_) == pytest.approx(1.0)
+    assert mus.force_velocity(-1.0, K_, N_) == 0.0
+    assert mus.force_velocity(-1.5, K_, N_) == 0.0
+    assert mus.force_velocity(1e6, K_, N_) == pytest.approx(N_, rel=0.02)
+    xs = np.linspace(-1, 3, 400)
+    f = [mus.force_velocity(x, K_, N_) for x in xs]
+    assert np.all(np.diff(f) > 0)                      # increasing: a unique force balance
+
+
+def test_passive_and_tendon_elements():
+    assert mus.passive_force(0.9, W_) == 0.0
+    assert mus.passive_force(1.0 + W_, W_) == pytest.approx(1.0)
+    assert mus.tendon_force(-0.01, EPS) == 0.0
+    assert mus.tendon_force(EPS, EPS) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("act_fl, d", [(1.0, -1.0), (0.5, -0.2), (0.5, -0.9), (0.01, 0.3),
+                                       (0.0, -0.4), (1.0, 0.5), (0.3, 2.0)])
+def test_ce_velocity_balances_the_forces(act_fl, d):
+    x = mus.ce_velocity(act_fl, d, BETA, K_, N_)
+    resid = act_fl * mus.force_velocity(x, K_, N_) + BETA * x + d
+    assert abs(resid) < 1e-12
+
+
+def test_isometric_force_is_F_max_at_full_activation():
+    sol = msk.MUSCLES[5]
+    pm = _block(sol)
+    rates = np.empty(4)
+    l_mtu = sol.l_opt + sol.l_slack * (1 + EPS)       # tendon strained to F_max, CE at l_opt
+    mus.muscle_state_rates(pm, SHARED, 1.0, sol.l_opt, l_mtu, True, rates)
+    assert rates[2] == pytest.approx(sol.F_max)
+    assert abs(rates[1]) < 1e-9 * sol.l_opt * sol.v_max
+    l_iso = mus.isometric_state(pm, SHARED, 1.0, l_mtu)
+    assert l_iso == pytest.approx(sol.l_opt, rel=1e-8)
+
+
+def test_activation_dynamics_and_reflex():
+    ta = msk.MUSCLES[6]
+    pm = _block(ta)
+    pm[4], pm[5], pm[6] = 0.2, 4.0, 0.9                   # stance: tonic 0.2, gain 4 above 0.9
+    rates = np.empty(4)
+    mus.muscle_state_rates(pm, SHARED, 0.1, 1.0 * ta.l_opt, 0.3, True, rates)
+    assert rates[3] == pytest.approx(0.2 + 4.0 * 0.1)
+    assert rates[0] == pytest.approx((rates[3] - 0.1) / SHARED[0])
+    mus.muscle_state_rates(pm, SHARED, 0.1, 1.0 * ta.l_opt, 0.3, False, rates)
+    assert rates[3] == pytest.approx(ta.u0_sw)
+
+
+def test_moment_arms_are_length_derivatives():
+    phi = np.array([2.9, 2.6, 1.7])
+    geo, gp, gm = np.empty(4), np.empty(4), np.empty(4)
+    for m in msk.MUSCLES:
+        pm = _block(m)
+        mus.mtu_geometry(pm, phi, geo)
+        for j in range(3):
+            h = np.zeros(3)
+            h[j] = 1e-6
+            mus.mtu_geometry(pm, phi + h, gp)
+            mus.mtu_geometry(pm, phi - h, gm)
+            assert geo[1 + j] == pytest.approx(-(gp[0] - gm[0]) / 2e-6, abs=1e-9)
+
+
+def test_reference_angles_give_optimal_plus_slack():
+    for m in mus.GEYER_HERR_2010:
+        if len(m.crossings) == 1:
+            phi = np.zeros(3)
+            c = m.crossings[0]
+            phi[mus.JOINTS.index(c.joint)] = c.phi_ref
+            geo = np.empty(4)
+            mus.mtu_geometry(_block(m), phi, geo)
+            assert geo[0] == pytest.approx(m.l_opt + m.l_slack)
+
+
+def test_extensors_extend():
+    """An extensor's moment arm about its joint is positive near the reference posture."""
+    phi = np.array([math.pi, math.pi - 0.1, math.pi / 2])
+    geo = np.empty(4)
+    for m in msk.MUSCLES:
+        mus.mtu_geometry(_block(m), phi, geo)
+        for c in m.crossings:
+            assert np.sign(geo[1 + mus.JOINTS.index(c.joint)]) == c.sign
+
+
+def test_bad_muscle_is_reported():
+    bad = mus.MuscleSpec("X", "x", -1.0, 10, 0.1, 0.1, (mus.Crossing("hip", 1, .1, None, 3, 1),))
+    with pytest.raises(ModelError, match="F_max"):
+        mus.muscle_parameters([bad])
+    with pytest.raises(ModelError, match="joint"):
+        mus.muscle_parameters([mus.MuscleSpec("Y", "y", 1, 1, 1, 1,
+                                              (mus.Crossing("wrist", 1, .1, None, 3, 1),))])
+
+
+# ---- the extended derivation ---------------------------------------------------------------
+
+#: sha256 of the generated equations of the passive walkers before the feet option existed
+PASSIVE_SOURCES = {
+    "2d": "12e4ad8add3e5b0a1b24a5d50f0f3377fafcc638e94ba6564f60ab1c50eeb6dc",
+    "planar": "0de861351146f8de51f7c463f3f59f79c3628329c5c31f2c8853da20558ae5f5",
+    "3d": "afc53a93039b47e8537e39dc8048c53272d459385f04843e32f22496a9662e47",
+}
+
+
+@pytest.mark.parametrize("variant", sorted(PASSIVE_SOURCES))
+def test_passive_walker_code_is_unchanged(variant):
+    src = W._equations_source(variant)
+    assert hashlib.sha256(src.encode()).hexdigest() == PASSIVE_SOURCES[variant]
+
+
+def test_feet_add_two_coordinates():
+    eq = derive_walker("2d", feet=True, torso_offset=True)
+    assert eq.free == (1, 3, 6, 7, 8, 9, 10, 11, 12)
+    assert eq.mass_matrix.shape == (9, 9)
+    assert [str(s) for s in eq.w[-2:]] == ["tau_ankle_L", "tau_ankle_R"]
+    assert eq.torso_centre is not None and set(eq.ankle) == {"L", "R"}
+
+
+def test_locked_ankle_mass_matrix_is_the_passive_walkers():
+    """With the ankles at zero, the rows and columns of the other coordinates of the
+    sagittal model's mass matrix are the passive 2D walker's (the lower-leg split keeps
+    App. A's mass, centre and knee-axis inertia), and the torso offset zero."""
+    w = msk.musculoskeletal_walker("2d", torso_cm_z=0.0)
+    pw = W.walker_2d()
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        qp = rng.normal(0, 0.3, pw.nq)
+        q = np.zeros(w.nq)
+        q[:pw.nq] = qp                                     # same order, ankles last
+        M, f = np.empty((w.nq, w.nq)), np.empty(w.nq)
+        Mp, fp = np.empty((pw.nq, pw.nq)), np.empty(pw.nq)
+        w.equations.mass_forcing(q, np.zeros(w.nq), w.default_parameters(), np.zeros(18), M, f)
+        pw.equations.mass_forcing(qp, np.zeros(pw.nq), pw.default_parameters(), np.zeros(16),
+                                  Mp, fp)
+        np.testing.assert_allclose(M[:pw.nq, :pw.nq], Mp, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(f[:pw.nq], fp, rtol=1e-12, atol=1e-12)
+
+
+def test_conservative_model_conserves_energy():
+    """No contact, no dampers, no muscles (F_max tiny): kinetic + potential energy of the
+    3D model with feet and torso offset is constant along a tumble through the air."""
+    weak = mus.scale_muscles(msk.MUSCLES, 1e-12, 1.0, "test")
+    w = msk.musculoskeletal_walker("3d", muscles=weak, c_hip=0.0, c_ankle=0.0, k_ankle=50.0,
+                                   torso_cm_z=0.1, torso_cm_x=0.03, fall_height=-100.0)
+    x = np.zeros(w.n)
+    q = {1: 0.0, 2: 0.0, 3: 3.0, 4: 0.1, 5: 0.2, 6: 0.1, 7: -0.3, 8: 0.4, 9: 0.2, 10: 0.3,
+         11: 0.2, 12: -0.1}
+    u = {4: 0.5, 6: -0.3, 7: 1.0, 8: -0.5, 11: 2.0, 12: -1.0}
+    x = w.make_state(q, u)
+    x = w.with_muscle_states(x)
+    s = w.consistent_discrete(x)
+    tr = integrate(w, x, 0.3, s0=s, rtol=1e-11, atol=1e-12, save_steps=True)
+    pv = w.default_parameters()
+    k_ankle = pv[w.parameter_index("k_ankle")]
+
+    def energy(xx):
+        ke, pe = w.energies(xx)
+        return ke + pe + 0.5 * k_ankle * (xx[w.q_index(11)] ** 2 + xx[w.q_index(12)] ** 2)
+
+    e = np.array([energy(xx) for xx in tr.steps_x])
+    assert np.ptp(e) < 1e-7 * max(1.0, abs(e[0]))
+
+
+def test_mirror_matrix_is_an_involution():
+    w = msk.musculoskeletal_walker("2d")
+    R = w.mirror_matrix()
+    np.testing.assert_allclose(R @ R, np.eye(w.n))
+
+
+def test_unknown_parameter_and_variant():
+    with pytest.raises(ModelError, match="unknown"):
+        msk.musculoskeletal_walker("2d", no_such=1.0)
+    with pytest.raises(ModelError, match="variant"):
+        msk.musculoskeletal_walker("planar")
