@@ -57,7 +57,7 @@ from ..hybrid.system import Parameter
 __all__ = ["Crossing", "MuscleSpec", "GEYER_HERR_2010", "SHARED_PARAMETERS", "JOINTS",
            "PARAMS_PER_MUSCLE", "MUSCLE_FIELDS", "scale_muscles", "muscle_parameters",
            "force_length", "force_velocity", "passive_force", "tendon_force", "ce_velocity",
-           "mtu_geometry", "muscle_state_rates", "isometric_state"]
+           "mtu_geometry", "muscle_state_rates", "isometric_state", "calibrate_references"]
 
 #: joints a muscle can cross, in the order of the joint code
 JOINTS = ("hip", "knee", "ankle")
@@ -71,13 +71,18 @@ SHARED_PARAMETERS = (
     Parameter("mus_w", 0.56, "1", _GH_SHARED, "width of the CE force-length relation (in l_opt)"),
     Parameter("mus_c", math.log(0.05), "1", _GH_SHARED,
               "force-length shape: f_L = 0.05 at l_opt (1 +/- w)"),
-    Parameter("mus_N", 1.5, "1", _GH_SHARED, "eccentric force enhancement (f_V for fast lengthening)"),
+    Parameter("mus_N", 1.5, "1", _GH_SHARED,
+              "eccentric force enhancement (f_V for fast lengthening)"),
     Parameter("mus_K", 5.0, "1", _GH_SHARED, "curvature of the force-velocity hyperbola"),
-    Parameter("mus_eps_ref", 0.04, "1", _GH_SHARED, "tendon strain at which the tendon force is F_max"),
-    Parameter("mus_beta", 0.1, "1",
-              "chosen here (damped-equilibrium CE, after Millard et al. 2013; they use 0.1)",
+    Parameter("mus_eps_ref", 0.04, "1", _GH_SHARED,
+              "tendon strain at which the tendon force is F_max"),
+    Parameter("mus_beta", 0.01, "1",
+              "chosen here (damped-equilibrium CE after Millard et al. 2013, who use 0.1; "
+              "with 0.1 the vasti's damping alone ends the walker's passive swing)",
               "CE parallel damping, in F_max per v_max"),
-    Parameter("mus_a_min", 0.01, "1", _GH_SHARED + " (pre-activation)",
+    Parameter("mus_a_min", 0.001, "1",
+              "chosen here (Geyer & Herr pre-activate at 0.01; at 1 % the tone of the knee "
+              "and hip muscles alone ends the walker's passive gait)",
               "lowest excitation and activation"),
 )
 
@@ -143,10 +148,10 @@ class MuscleSpec:
     l_opt: float
     l_slack: float
     crossings: tuple
-    u0: float = 0.01
+    u0: float = 0.001
     gain: float = 0.0
     l_off: float = 1.0
-    u0_sw: float = 0.01
+    u0_sw: float = 0.001
     gain_sw: float = 0.0
     source: str = _GH
 
@@ -200,6 +205,45 @@ def scale_muscles(muscles, force_scale: float, length_scale: float, source: str)
         out.append(replace(m, F_max=m.F_max * force_scale, l_opt=m.l_opt * length_scale,
                            l_slack=m.l_slack * length_scale, crossings=cr,
                            source=f"{m.source}; {source}"))
+    return tuple(out)
+
+
+def _crossing_length(c: Crossing, phi):
+    if c.phi_max is None:
+        return -c.sign * c.rho * c.r0 * (phi - c.phi_ref)
+    return -c.sign * c.rho * c.r0 * (np.sin(phi - c.phi_max) - np.sin(c.phi_ref - c.phi_max))
+
+
+def calibrate_references(muscles, ranges: dict, source: str):
+    """Muscles whose reference angles are moved to where they are longest within given joint
+    ranges, so that no muscle is stretched beyond ``l_opt + l_slack`` (its CE beyond
+    ``l_opt`` with a slack tendon) anywhere in those ranges.
+
+    A common calibration of musculoskeletal models (tendon slack lengths are fitted, e.g.
+    Lloyd & Besier 2003 adjust them by ±20 %); here it adapts Geyer & Herr's human reference
+    angles to a walker whose joints move through other ranges, so that the muscles are
+    passive-neutral along the walker's own gait and the stretch reflex acts only beyond it.
+
+    Parameters
+    ----------
+    muscles : sequence of MuscleSpec
+    ranges : dict
+        Joint name -> (lowest, highest) anatomical angle (rad).
+    source : str
+        Appended to each muscle's source.
+    """
+    out = []
+    for m in muscles:
+        cr = []
+        for c in m.crossings:
+            if c.joint not in ranges:
+                raise ModelError(f"no range given for the {c.joint} (muscle {m.name})")
+            lo, hi = ranges[c.joint]
+            if not hi >= lo:
+                raise ModelError(f"bad {c.joint} range ({lo}, {hi})")
+            phis = np.linspace(lo, hi, 2001)
+            cr.append(replace(c, phi_ref=float(phis[np.argmax(_crossing_length(c, phis))])))
+        out.append(replace(m, crossings=tuple(cr), source=f"{m.source}; {source}"))
     return tuple(out)
 
 

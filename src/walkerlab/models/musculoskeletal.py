@@ -23,7 +23,10 @@ Choices (each parameter's source is in :data:`EXTRA_PARAMETERS` and the table of
   heel behind the ankle;
 * Geyer & Herr's (2010) seven muscles per leg (HFL, GLU, HAM, VAS, GAS, SOL, TA), scaled to
   the walker by dynamic similarity (forces by body mass 7.53/80, lengths and moment arms by
-  leg length 0.83/1.0), with a stretch reflex (:mod:`.muscles`).
+  leg length 0.83/1.0), with a stretch reflex (:mod:`.muscles`); for a gait their reference
+  angles are calibrated to the passive gait's joint ranges (:func:`walking_muscles`);
+* the per-foot ground constants doubled (the two toe points together then equal App. A's one
+  foot point), the ankle 4.8 cm behind the foot point, a soft ankle ligament (10 N m/rad).
 
 ``musculoskeletal_walker("2d")`` is the sagittal-plane restriction (9 DOF + 28 muscle
 states), ``musculoskeletal_walker("3d")`` the full model (12 DOF).
@@ -46,7 +49,8 @@ from . import muscles as mus
 from .walker import PARAMETERS as WALKER_PARAMETERS, WalkerSystem, _events
 
 __all__ = ["EXTRA_PARAMETERS", "MUSCLES", "MusculoskeletalWalker", "musculoskeletal_walker",
-           "lower_leg_split", "FOOT_POINTS", "WALKER_MASS", "LEG_LENGTH"]
+           "lower_leg_split", "FOOT_POINTS", "WALKER_MASS", "LEG_LENGTH", "joint_ranges",
+           "walking_muscles"]
 
 _T = "thesis App. A"
 #: total mass (kg) and leg length (m, hip to sole) of the App. A walker
@@ -76,8 +80,9 @@ EXTRA_PARAMETERS = (
               "foot, ankle axis"),
     Parameter("I_foot_z", 0.0009, "kg m^2", "chosen here: equal to the ankle-axis value",
               "foot, vertical"),
-    Parameter("ankle_x", 0.06, "m", "chosen here: ankle 0.088 m behind the toe point "
-              "(0.16 m in Geyer & Herr's 1 m leg, scaled, minus the forward foot point)",
+    Parameter("ankle_x", 0.10, "m", "chosen here: ankle 0.048 m behind App. A's foot point, "
+              "so that the walker's scaled plantarflexors can hold the stance foot (with "
+              "0.088 m, a human proportion, they cannot: see the chapter's probe)",
               "ankle joint, fore-aft from the knee (shank frame)"),
     Parameter("ankle_z", -0.43, "m", "chosen here: ankle 0.05 m above the sole "
               "(App. A's foot point at -0.4795 m)", "ankle joint, below the knee"),
@@ -91,8 +96,9 @@ EXTRA_PARAMETERS = (
               "chosen here: the thesis gives only r_t != 0 for paper 7; a small offset above "
               "the hip line that the hip muscles can hold (see the chapter)",
               "torso centre of mass above the hip centre"),
-    Parameter("k_ankle", 0.0, "N m/rad", "chosen here: none (the muscles hold the ankle); a "
-              "large value locks the ankle and recovers the passive walker",
+    Parameter("k_ankle", 10.0, "N m/rad", "chosen here: a soft ligament-like stiffness, "
+              "about twice the scaled passive human ankle's; alone it cannot hold the foot (the "
+              "walker falls in its first stride); a large value locks the ankle",
               "passive rotational ankle stiffness (ligaments)"),
     Parameter("c_ankle", 0.04, "N m s/rad", "chosen here: equal to the hip damper (App. A)",
               "viscous ankle damping (joint capsule)"),
@@ -317,17 +323,20 @@ class MusculoskeletalWalker(WalkerSystem):
         return x
 
     def from_passive_state(self, x_passive, passive, p=None) -> np.ndarray:
-        """Embed a state of a passive walker (same variant, one point per foot at App. A's
-        toe) in this model: ankles at zero angle and rate, the toe anchors copied to the
-        toe points, muscles at rest (:meth:`with_muscle_states`)."""
+        """Embed a state of a passive walker (same variant, its foot points at App. A's toe:
+        one per foot, or the outer and inner toe) in this model: ankles at zero angle and
+        rate, the toe anchors copied to the toe points, muscles at rest
+        (:meth:`with_muscle_states`)."""
         x_passive = np.asarray(x_passive, dtype=float)
+        if passive.points_per_foot > 2:
+            raise ModelError("embed a passive walker with one or two (toe) points per foot")
         x = np.zeros(self.n)
         for k in passive.free:
             x[self.q_index(k)] = x_passive[passive.q_index(k)]
             x[self.nq + self.q_index(k)] = x_passive[passive.nq + passive.q_index(k)]
         for side in "LR":
-            ia = passive.anchor_index(side, 0)
-            for j in range(2):                           # both toe points
+            for j in range(2):                           # outer and inner toe
+                ia = passive.anchor_index(side, min(j, passive.points_per_foot - 1))
                 ib = self.anchor_index(side, j)
                 x[ib:ib + 2] = x_passive[ia:ia + 2]
         return self.with_muscle_states(x, p=p)
@@ -395,6 +404,64 @@ class MusculoskeletalWalker(WalkerSystem):
         return total
 
 
+def joint_ranges(walker, trajectory, ankle_margin: float = 0.05) -> dict:
+    """Anatomical joint ranges (rad) swept by a walker's trajectory, both legs together:
+    hip ``π + q7 − q6`` (and ``q9``), knee ``π − q8`` (and ``q10``); the ankle, locked in the
+    passive walkers, gets ``π/2 ± ankle_margin`` unless the walker has ankles.
+
+    Parameters
+    ----------
+    walker : WalkerSystem
+        A passive walker or a musculoskeletal one.
+    trajectory : Trajectory
+        Saved with ``save_steps=True``.
+    """
+    X = np.asarray(trajectory.steps_x)
+    q = {k: X[:, walker.q_index(k)] for k in walker.free}
+    hip = np.concatenate([np.pi + q[7] - q[6], np.pi + q[9] - q[6]])
+    knee = np.concatenate([np.pi - q[8], np.pi - q[10]])
+    if 11 in walker.free:
+        ankle = np.concatenate([np.pi / 2 + q[11], np.pi / 2 + q[12]])
+        ank = (float(ankle.min()), float(ankle.max()))
+    else:
+        ank = (np.pi / 2 - ankle_margin, np.pi / 2 + ankle_margin)
+    return {"hip": (float(hip.min()), float(hip.max())),
+            "knee": (float(knee.min()), float(knee.max())), "ankle": ank}
+
+
+_PAIR = ("chosen here: the passive walker's per-foot value doubled, because a foot's four "
+         "points share it and its two toe points then carry the stance as App. A's one point")
+_GROUND = {q.name: replace(q, value=2 * q.value, source=_PAIR)
+           for q in WALKER_PARAMETERS if q.name in ("k_ground", "c_ground", "k_ground_t",
+                                                    "c_ground_t")}
+
+
+def walking_muscles(ranges: dict, muscles=None, sol_tone: float = 0.2, gas_tone: float = 0.1,
+                    gain: float = 80.0):
+    """The muscles of the chapter's gait: reference angles calibrated to the joint ranges of
+    the passive gait (:func:`~walkerlab.models.muscles.calibrate_references`), so that no
+    muscle is stretched passively along it, and a stance and swing stretch reflex of gain
+    ``gain`` beyond ``l_opt`` on the ankle muscles (SOL, GAS, TA), with a tonic stance drive
+    of the plantarflexors (``sol_tone``, ``gas_tone``). The other muscles stay at the
+    lowest activation.
+
+    Parameters
+    ----------
+    ranges : dict
+        Joint ranges (see :func:`joint_ranges`), e.g. of one stride of the passive gait.
+    muscles : sequence of MuscleSpec, optional
+        Default :data:`MUSCLES`.
+    """
+    out = []
+    for m in mus.calibrate_references(MUSCLES if muscles is None else muscles, ranges,
+                                      "reference angles calibrated to the passive gait"):
+        if m.name in ("SOL", "GAS", "TA"):
+            tone = {"SOL": sol_tone, "GAS": gas_tone}.get(m.name, m.u0)
+            m = replace(m, u0=tone, gain=gain, gain_sw=gain, l_off=1.0)
+        out.append(m)
+    return tuple(out)
+
+
 def _feet(ankle_x: float, ankle_z: float, half_width: float, heel_back: float,
           heel_lift: float) -> dict:
     feet = {}
@@ -447,8 +514,8 @@ def musculoskeletal_walker(variant: str = "2d", muscles=None, foot_half_width: f
     if hip_half_width is None:
         hip_half_width = 0.0 if variant == "2d" else 0.05
     overrides = {"hip_half_width": hip_half_width, **overrides}
-    params = list(WALKER_PARAMETERS) + list(EXTRA_PARAMETERS) + list(mus.SHARED_PARAMETERS)
-    params += mus.muscle_parameters(muscles)
+    params = [_GROUND.get(q.name, q) for q in WALKER_PARAMETERS] + list(EXTRA_PARAMETERS)
+    params += list(mus.SHARED_PARAMETERS) + mus.muscle_parameters(muscles)
 
     def values_of(name):
         return float(overrides[name]) if name in overrides else next(

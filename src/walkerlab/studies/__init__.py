@@ -1,10 +1,10 @@
 """Studies behind the book's chapters: the heavy computations, each returning plain data
 (stored with :func:`walkerlab.results.cached`).
 
-Each chapter's module (``paper1``, ``paper2``, ``paper3``, ``paper5``) has a ``STUDIES``
-table (name -> function and default inputs), a ``run(name)`` that loads or computes one
-study, and a command line (``python -m walkerlab.studies.paperN [name ...]``) built from the
-helpers below."""
+Each chapter's module (``paper1``, ``paper2``, ``paper3``, ``paper5``, ``paper7``) has a
+``STUDIES`` table (name -> function and default inputs), a ``run(name)`` that loads or
+computes one study, and a command line (``python -m walkerlab.studies.paperN [name ...]``)
+built from the helpers below."""
 
 from __future__ import annotations
 

@@ -1,0 +1,186 @@
+"""Paper 7 (musculoskeletal walker): the gait and the basin slices behind the chapter.
+
+Every run starts from the stored symmetric gait of the passive 2D walker (``2d_symmetric``,
+just after ``left_swing``), embedded in the sagittal musculoskeletal walker with its ankles at
+zero and its muscles at rest (:meth:`~walkerlab.models.musculoskeletal.MusculoskeletalWalker.
+from_passive_state`), and counts the strides completed before a fall (capped). The models
+compared on the same perturbed starts (:data:`CONFIGS`):
+
+* ``passive``: the passive 2D walker itself (locked ankles, no muscles);
+* ``muscles``: the musculoskeletal walker (free ankles, soft ankle ligament, heels on the
+  sole, torso offset) with the chapter's muscles (:func:`muscles`: Geyer & Herr's seven per
+  leg, reference angles calibrated to the passive gait, ankle stretch reflexes);
+* ``no_muscles``: the same walker with its muscles 10⁶ times weaker (the ligament alone).
+
+The slices take minutes, so the chapter loads them with :func:`run` (stored in
+``data/cache/`` under a hash of their inputs and code). Recompute with::
+
+    .venv/bin/python -m walkerlab.studies.paper7          # writes data/cache/paper7-*.json
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import sys
+from functools import lru_cache
+
+import numpy as np
+
+from ..gaits import load_gait
+from ..hybrid import core
+from ..hybrid.integrate import integrate
+from ..models import muscles as muscles_module
+from ..models import musculoskeletal as msk_module
+from ..sweep import grid, sweep
+from . import run_study, study_main
+
+__all__ = ["CONFIGS", "MAX_STRIDES", "passive_ranges", "muscles", "walker", "start_state",
+           "strides_walked", "nominal_runs", "basin_slice", "STUDIES", "run", "main"]
+
+#: integrator tolerances of every run of the chapter
+INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9}
+
+#: strides after which a run counts as walking
+MAX_STRIDES = 10
+
+#: the models compared (see the module docstring)
+CONFIGS = ("passive", "muscles", "no_muscles")
+
+
+@lru_cache(maxsize=None)
+def passive_ranges() -> dict:
+    """Joint ranges of one stride of the stored passive gait (the calibration of the
+    muscles)."""
+    gait = load_gait("2d_symmetric")
+    w = gait.walker()
+    x = np.array(gait.x, dtype=float)
+    tr = integrate(w, x, 4.0, s0=w.consistent_discrete(x), terminal={"left_swing": 1},
+                   save_steps=True, rtol=1e-9, atol=1e-11)
+    return msk_module.joint_ranges(w, tr, ankle_margin=0.0)
+
+
+def muscles(strength: float = 1.0) -> tuple:
+    """The chapter's muscles (:func:`~walkerlab.models.musculoskeletal.walking_muscles`
+    calibrated to :func:`passive_ranges`), forces scaled by ``strength``."""
+    ms = msk_module.walking_muscles(passive_ranges())
+    if strength != 1.0:
+        ms = muscles_module.scale_muscles(ms, strength, 1.0, f"forces x {strength:g}")
+    return ms
+
+
+@lru_cache(maxsize=None)
+def _walker(config: str):
+    if config == "passive":
+        return load_gait("2d_symmetric").walker()
+    return msk_module.musculoskeletal_walker(
+        "2d", muscles=muscles(1.0 if config == "muscles" else 1e-6))
+
+
+def walker(config: str):
+    """The model of a configuration (cached per process)."""
+    if config not in CONFIGS:
+        raise KeyError(f"unknown configuration {config!r}; choose from {sorted(CONFIGS)}")
+    return _walker(config)
+
+
+def start_state(config: str, du7: float = 0.0, du9: float = 0.0) -> np.ndarray:
+    """The stored passive gait's state on ``left_swing``, embedded in the configuration's
+    model, with the thigh rates perturbed by ``du7`` (left, swinging) and ``du9`` (right,
+    stance) rad/s."""
+    gait = load_gait("2d_symmetric")
+    passive = _walker("passive")
+    x = np.array(gait.x, dtype=float)
+    x[passive.nq + passive.q_index(7)] += du7
+    x[passive.nq + passive.q_index(9)] += du9
+    if config == "passive":
+        return x
+    return walker(config).from_passive_state(x, passive)
+
+
+def strides_walked(config: str, du7: float = 0.0, du9: float = 0.0,
+                   max_strides: int = MAX_STRIDES, save_steps: bool = False):
+    """Strides completed (``left_swing`` events) from a perturbed start before a fall or
+    ``max_strides``; with ``save_steps`` also the trajectory.
+
+    Returns
+    -------
+    int, or (int, Trajectory) when ``save_steps``
+    """
+    w = walker(config)
+    x0 = start_state(config, du7, du9)
+    tr = integrate(w, x0, 2.0 * max_strides, s0=w.consistent_discrete(x0),
+                   terminal={"fall": 1, "left_swing": max_strides}, raise_on_failure=False,
+                   save_steps=save_steps, **INTEGRATOR)
+    n = int(tr.occurrences["left_swing"])
+    return (n, tr) if save_steps else n
+
+
+def nominal_runs(max_strides: int = 30) -> dict:
+    """Strides walked from the unperturbed start by every configuration (cap ``max_strides``)."""
+    return {name: strides_walked(name, max_strides=max_strides) for name in CONFIGS}
+
+
+def _point(config: str, du7: float, du9: float) -> dict:
+    return {"strides": strides_walked(config, du7, du9)}
+
+
+def basin_slice(n: int = 13, span7: float = 1.0, span9: float = 1.5) -> dict:
+    """Strides walked from starts with the thigh rates perturbed on an ``n × n`` grid
+    (``du7`` within ``±span7``, ``du9`` within ``±span9`` rad/s), for every configuration (one
+    serial sweep per configuration, with progress reports).
+
+    Returns
+    -------
+    dict
+        ``du7``, ``du9`` (grid values), ``strides`` (config -> n × n array, rows along
+        ``du7``), ``max_strides``.
+    """
+    du7, du9 = np.linspace(-span7, span7, n), np.linspace(-span9, span9, n)
+    out = {"du7": du7, "du9": du9, "max_strides": MAX_STRIDES, "strides": {}}
+    for config in CONFIGS:
+        res = sweep(_point, grid(du7=du7, du9=du9), kwargs={"config": config},
+                    executor="serial", name=f"paper7-basin-{config}")
+        out["strides"][config] = res["strides"].astype(int)
+    return out
+
+
+#: name -> (function, default inputs) of every cached study of the chapter
+STUDIES = {
+    "paper7-nominal": (nominal_runs, {}),
+    "paper7-basin": (basin_slice, {}),
+}
+
+
+def _inputs_digest(fn) -> str:
+    """Hash of the code a study runs besides its arguments: this module, the musculoskeletal
+    model, its muscles, its kernel template, the passive walkers' derivation and kernels, the
+    integrator core and the stored gait it starts from."""
+    from pathlib import Path
+
+    from ..gaits import DATA_DIR
+    from ..mechanics import walker_equations
+    from ..models import walker as walker_module
+    h = hashlib.sha256(inspect.getsource(sys.modules[__name__]).encode())
+    for module in (msk_module, muscles_module, walker_module, walker_equations, core):
+        h.update(inspect.getsource(module).encode())
+    here = Path(msk_module.__file__).parent
+    for name in ("musculoskeletal_kernels_template.py", "walker_kernels_template.py"):
+        h.update((here / name).read_bytes())
+    h.update((DATA_DIR / "2d_symmetric.json").read_bytes())
+    h.update(fn.__name__.encode())
+    return h.hexdigest()[:16]
+
+
+def run(name: str) -> dict:
+    """A study's result from the cache (computed and stored if absent)."""
+    return run_study(STUDIES, _inputs_digest, name)
+
+
+def main(argv=None) -> int:
+    """Compute (or load) the named studies, default all."""
+    return study_main(STUDIES, run, "compute and cache the paper-7 studies", argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

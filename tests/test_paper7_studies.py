@@ -1,0 +1,58 @@
+"""The paper-7 studies stored in data/cache exist for the current code, a few of their points
+are recomputed and match, and the chapter's muscle walker walks where its parts alone do not."""
+
+import numpy as np
+import pytest
+
+from walkerlab.models import musculoskeletal as msk
+from walkerlab.models import muscles as mus
+from walkerlab.studies import paper7, study_path
+
+
+@pytest.mark.parametrize("name", sorted(paper7.STUDIES))
+def test_every_study_is_stored_for_the_current_code(name):
+    assert study_path(paper7.STUDIES, paper7._inputs_digest, name).is_file(), (
+        f"{name} is not stored for the current code; run "
+        f".venv/bin/python -m walkerlab.studies.paper7 {name}")
+
+
+def test_calibrated_muscles_are_not_stretched_along_the_passive_gait():
+    ranges = paper7.passive_ranges()
+    geo = np.empty(4)
+    grids = [np.linspace(*ranges[j], 7) for j in mus.JOINTS]
+    for m in paper7.muscles():
+        pm = np.array([q.value for q in mus.muscle_parameters([m])])
+        for phi in np.array(np.meshgrid(*grids)).reshape(3, -1).T:
+            mus.mtu_geometry(pm, np.ascontiguousarray(phi), geo)
+            assert geo[0] <= m.l_opt + m.l_slack + 1e-12
+
+
+def test_muscles_keep_the_articulated_walker_walking():
+    assert paper7.strides_walked("muscles", max_strides=3) == 3
+    assert paper7.strides_walked("no_muscles", max_strides=3) == 0
+
+
+def test_points_of_the_stored_slice_are_recomputed():
+    basin = paper7.run("paper7-basin")
+    for config in ("passive", "muscles"):
+        grid = np.array(basin["strides"][config])
+        for i, j in ((2, 2), (6, 6), (9, 4)):
+            assert paper7.strides_walked(config, basin["du7"][i], basin["du9"][j]) == grid[i, j]
+
+
+def test_joint_ranges_of_a_passive_trajectory():
+    ranges = paper7.passive_ranges()
+    assert ranges["ankle"] == (np.pi / 2, np.pi / 2)
+    assert ranges["knee"][1] == pytest.approx(np.pi, abs=0.01)        # straight in stance
+    assert ranges["hip"][0] < np.pi < ranges["hip"][1]
+
+
+def test_embedding_keeps_the_toe_points():
+    w = paper7.walker("muscles")
+    pw = paper7.walker("passive")
+    x = paper7.start_state("passive")
+    xm = w.from_passive_state(x, pw)
+    np.testing.assert_allclose(w.skeleton(xm)["feet_R"][:2, [0, 2]],
+                               np.repeat(pw.skeleton(x)["feet_R"][:, [0, 2]], 2, axis=0), atol=1e-12)
+    with pytest.raises(Exception):
+        w.from_passive_state(x, msk.musculoskeletal_walker("2d"))
