@@ -2,6 +2,7 @@
 torso offset) and the musculoskeletal walker built from the passive walkers' kernels."""
 
 import hashlib
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -206,3 +207,34 @@ def test_unknown_parameter_and_variant():
         msk.musculoskeletal_walker("2d", no_such=1.0)
     with pytest.raises(ModelError, match="variant"):
         msk.musculoskeletal_walker("planar")
+
+
+def test_muscle_power_equals_force_times_shortening():
+    """The muscles' generalised forces (through the load inputs of the equations) deliver the
+    power ``Σ F (−dl_mtu/dt)``: checks the signs of the hip, knee and ankle mappings."""
+    strong = tuple(replace(m, u0=0.5, u0_sw=0.5) for m in msk.MUSCLES)
+    w = msk.musculoskeletal_walker("2d", muscles=strong, c_hip=0.0, c_ankle=0.0, k_ankle=0.0)
+    weak = msk.musculoskeletal_walker("2d", muscles=mus.scale_muscles(strong, 1e-12, 1.0, "t"),
+                                      c_hip=0.0, c_ankle=0.0, k_ankle=0.0)
+    q = {3: 1.5, 6: 0.1, 7: -0.3, 8: 0.6, 9: 0.25, 10: 0.2, 11: 0.15, 12: -0.2}
+    u = {6: 0.4, 7: 1.1, 8: -0.7, 9: -0.5, 10: 0.9, 11: 1.5, 12: -0.8}
+    x = w.with_muscle_states(w.make_state(q, u), activation=0.5)
+    s = w.consistent_discrete(x)
+    assert not s[:8].any()                                  # in the air: no contact forces
+    xw = x.copy()
+    nq = w.nq
+    ud = w.f(x, s)[nq:2 * nq] - weak.f(xw, s)[nq:2 * nq]
+    M, f = np.empty((nq, nq)), np.empty(nq)
+    w.equations.mass_forcing(x[:nq].copy(), x[nq:2 * nq].copy(), w.default_parameters(),
+                             np.zeros(18), M, f)
+    power = float(x[nq:2 * nq] @ (M @ ud))
+    F = w.muscle_outputs(x, s)["force"]
+    h = 1e-7
+    qd = w.f(x, s)[:nq]
+    xp, xm = x.copy(), x.copy()
+    xp[:nq] += h * qd
+    xm[:nq] -= h * qd
+    dl = (w.muscle_outputs(xp, s)["l_mtu"] - w.muscle_outputs(xm, s)["l_mtu"]) / (2 * h)
+    expected = float(-(F * dl).sum())
+    assert abs(expected) > 1.0                              # the check is not vacuous
+    assert power == pytest.approx(expected, rel=1e-6)
