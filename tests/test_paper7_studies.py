@@ -34,10 +34,21 @@ def test_muscles_keep_the_articulated_walker_walking():
 
 def test_points_of_the_stored_slice_are_recomputed():
     basin = paper7.run("paper7-basin")
-    for config in ("passive", "muscles"):
+    for config in ("passive", "muscles", "controlled"):
         grid = np.array(basin["strides"][config])
         for i, j in ((2, 2), (6, 6), (9, 4)):
             assert paper7.strides_walked(config, basin["du7"][i], basin["du9"][j]) == grid[i, j]
+
+
+def test_controlled_configuration_is_the_paper6_foot_turn_on_the_passive_gait():
+    cmap, law = paper7.controller()
+    lin = cmap.linearise(law.z_ref)
+    predicted = lin.multipliers(law)
+    assert np.min(np.abs(predicted - paper7.CONTROL_TARGET)) < 1e-9        # the torso mode moved
+    assert np.min(np.abs(predicted - lin.open_loop_multipliers[0])) > 1e-3  # and not left behind
+    assert law.limit == paper7.paper6.LIMIT
+    with pytest.raises(paper7.ModelError, match="stride by stride"):
+        paper7.strides_walked("controlled", save_steps=True)
 
 
 def test_joint_ranges_of_a_passive_trajectory():

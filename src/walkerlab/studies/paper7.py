@@ -2,15 +2,17 @@
 
 Every run starts from the stored symmetric gait of the passive 2D walker (``2d_symmetric``,
 just after ``left_swing``), embedded in the sagittal musculoskeletal walker with its ankles at
-zero and its muscles at rest (:meth:`~walkerlab.models.musculoskeletal.MusculoskeletalWalker.
-from_passive_state`), and counts the strides completed before a fall (capped). The models
-compared on the same perturbed starts (:data:`CONFIGS`):
+zero and its muscles at rest (``MusculoskeletalWalker.from_passive_state`` of
+:mod:`walkerlab.models.musculoskeletal`), and counts the strides completed before a fall
+(capped). The models compared on the same perturbed starts (:data:`CONFIGS`):
 
 * ``passive``: the passive 2D walker itself (locked ankles, no muscles);
 * ``muscles``: the musculoskeletal walker (free ankles, soft ankle ligament, heels on the
   sole, torso offset) with the chapter's muscles (:func:`muscles`: Geyer & Herr's seven per
   leg, reference angles calibrated to the passive gait, ankle stretch reflexes);
-* ``no_muscles``: the same walker with its muscles 10⁶ times weaker (the ligament alone).
+* ``no_muscles``: the same walker with its muscles 10⁶ times weaker (the ligament alone);
+* ``controlled``: the passive walker under the foot-turn control of paper 6
+  (:func:`controller`), the local alternative to muscles.
 
 The slices take minutes, so the chapter loads them with :func:`run` (stored in
 ``data/cache/`` under a hash of their inputs and code). Recompute with::
@@ -27,16 +29,24 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..gaits import load_gait
+from .. import gait_control, gaits
+from ..analysis.orbits import find_periodic_orbit
+from ..control import discontinuity, inputs, simulation
+from ..control.discontinuity import place_multipliers
+from ..control.simulation import simulate_control
+from ..errors import ModelError
+from ..gait_control import foot_control_map
+from ..gaits import load_gait, stride_map
 from ..hybrid import core
 from ..hybrid.integrate import integrate
 from ..models import muscles as muscles_module
 from ..models import musculoskeletal as msk_module
 from ..sweep import grid, sweep
-from . import run_study, study_main
+from . import paper6, run_study, study_main
 
-__all__ = ["CONFIGS", "MAX_STRIDES", "passive_ranges", "muscles", "walker", "start_state",
-           "strides_walked", "nominal_runs", "basin_slice", "STUDIES", "run", "main"]
+__all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "passive_ranges", "muscles", "walker",
+           "controller", "start_state", "strides_walked", "nominal_runs", "basin_slice",
+           "STUDIES", "run", "main"]
 
 #: integrator tolerances of every run of the chapter
 INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9}
@@ -45,7 +55,12 @@ INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9}
 MAX_STRIDES = 10
 
 #: the models compared (see the module docstring)
-CONFIGS = ("passive", "muscles", "no_muscles")
+CONFIGS = ("passive", "muscles", "no_muscles", "controlled")
+
+#: where the foot-turn control of the ``controlled`` configuration puts the passive gait's
+#: leading multiplier (the torso's spin-down, 0.943: the gait is stable, and its other
+#: multipliers are below 0.07, so this is the only one a local design can improve)
+CONTROL_TARGET = 0.5
 
 
 @lru_cache(maxsize=None)
@@ -71,7 +86,7 @@ def muscles(strength: float = 1.0) -> tuple:
 
 @lru_cache(maxsize=None)
 def _walker(config: str):
-    if config == "passive":
+    if config in ("passive", "controlled"):
         return load_gait("2d_symmetric").walker()
     return msk_module.musculoskeletal_walker(
         "2d", muscles=muscles(1.0 if config == "muscles" else 1e-6))
@@ -84,6 +99,29 @@ def walker(config: str):
     return _walker(config)
 
 
+@lru_cache(maxsize=None)
+def controller():
+    """The foot-turn control of paper 6 on the passive gait (configuration ``controlled``):
+    the stored gait refined on its stride map, the left foot turned about its ankle once per
+    stride by the law that moves the leading multiplier to :data:`CONTROL_TARGET` and leaves
+    the others in place, turns limited to ``paper6.LIMIT``.
+
+    Returns
+    -------
+    (ControlledMap, FeedbackLaw)
+    """
+    gait = load_gait("2d_symmetric")
+    w = _walker("passive")
+    x = np.array(gait.x, dtype=float)
+    fmap = stride_map(w, reference=x)
+    orbit = find_periodic_orbit(fmap, x[fmap.free])
+    x[fmap.free] = orbit.z
+    cmap = foot_control_map(w, x)
+    law = place_multipliers(cmap.linearise(orbit.z), [CONTROL_TARGET], which="largest",
+                            limit=paper6.LIMIT)
+    return cmap, law
+
+
 def start_state(config: str, du7: float = 0.0, du9: float = 0.0) -> np.ndarray:
     """The stored passive gait's state on ``left_swing``, embedded in the configuration's
     model, with the thigh rates perturbed by ``du7`` (left, swinging) and ``du9`` (right,
@@ -93,7 +131,7 @@ def start_state(config: str, du7: float = 0.0, du9: float = 0.0) -> np.ndarray:
     x = np.array(gait.x, dtype=float)
     x[passive.nq + passive.q_index(7)] += du7
     x[passive.nq + passive.q_index(9)] += du9
-    if config == "passive":
+    if config in ("passive", "controlled"):
         return x
     return walker(config).from_passive_state(x, passive)
 
@@ -106,7 +144,21 @@ def strides_walked(config: str, du7: float = 0.0, du9: float = 0.0,
     Returns
     -------
     int, or (int, Trajectory) when ``save_steps``
+
+    Raises
+    ------
+    ModelError
+        ``save_steps`` for the controlled walker (its run is a sequence of strides: use
+        :func:`controller` and :func:`walkerlab.control.simulate_control`).
     """
+    if config == "controlled":
+        if save_steps:
+            raise ModelError("the controlled walker runs stride by stride; simulate it with "
+                             "walkerlab.control.simulate_control(*controller()...) for its "
+                             "trajectories")
+        cmap, law = controller()
+        z0 = start_state(config, du7, du9)[cmap.pmap.free]
+        return int(simulate_control(cmap, z0, max_strides, law).u.size)
     w = walker(config)
     x0 = start_state(config, du7, du9)
     tr = integrate(w, x0, 2.0 * max_strides, s0=w.consistent_discrete(x0),
@@ -155,14 +207,16 @@ STUDIES = {
 def _inputs_digest(fn) -> str:
     """Hash of the code a study runs besides its arguments: this module, the musculoskeletal
     model, its muscles, its kernel template, the passive walkers' derivation and kernels, the
-    integrator core and the stored gait it starts from."""
+    integrator core, the control and gait-control modules (and paper 6's settings) of the
+    controlled walker, and the stored gait it starts from."""
     from pathlib import Path
 
     from ..gaits import DATA_DIR
     from ..mechanics import walker_equations
     from ..models import walker as walker_module
     h = hashlib.sha256(inspect.getsource(sys.modules[__name__]).encode())
-    for module in (msk_module, muscles_module, walker_module, walker_equations, core):
+    for module in (msk_module, muscles_module, walker_module, walker_equations, core,
+                   discontinuity, inputs, simulation, gait_control, gaits, paper6):
         h.update(inspect.getsource(module).encode())
     here = Path(msk_module.__file__).parent
     for name in ("musculoskeletal_kernels_template.py", "walker_kernels_template.py"):
