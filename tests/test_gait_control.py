@@ -37,6 +37,8 @@ def test_rotation_input_values_and_derivative():
 def test_input_errors_are_typed():
     with pytest.raises(wl.ModelError, match="three parameter names"):
         C.RotationInput([("ax", "ay")], (0, 0, 0), (0, 1, 0), "bad")
+    with pytest.raises(wl.ModelError, match="twice"):
+        C.RotationInput([("ax", "ay", "az"), ("ax", "by", "bz")], (0, 0, 0), (0, 1, 0), "bad")
     with pytest.raises(wl.ModelError, match="non-zero"):
         C.RotationInput([("ax", "ay", "az")], (0, 0, 0), (0, 0, 0), "bad")
     with pytest.raises(wl.ModelError, match="parameter name"):
@@ -123,7 +125,8 @@ def test_switch_audit_finds_no_work_and_flags_a_foot_pushed_into_the_ground(gait
     run = C.simulate_control(cmap, z0, 3, law)
     assert run.completed and np.any(run.u != 0.0)
     audit = switch_audit(cmap, run)
-    assert audit.no_work and np.all(audit.work == 0.0) and np.all(audit.foot_force == 0.0)
+    assert audit.no_work and not np.any(audit.contact_change)
+    assert np.all(audit.clearance_before > 0.02) and np.all(audit.clearance_after > 0.02)
     # the foot is lowest near its mid-swing angle, so no turn about the ankle reaches the
     # ground; about the knee (a 0.5 m arm) some turn does, and the audit must say so
     knee = foot_control_map(walker, x, ankle=(0.0, 0.0, 0.0))
@@ -133,6 +136,10 @@ def test_switch_audit_finds_no_work_and_flags_a_foot_pushed_into_the_ground(gait
     bad = C.ControlRun(run.z[:2], np.array([worst]), np.array([True]), run.time[:2])
     wrong = switch_audit(knee, bad)
     assert wrong.clearance_after[0] < 0 < wrong.clearance_before[0] and not wrong.no_work
+    assert wrong.contact_change[0]
+    # a control that does not turn one foot is refused
+    with pytest.raises(wl.ModelError, match="one foot"):
+        switch_audit(C.ControlledMap(stride_map(walker, reference=x), "c_hip"), run)
 
 
 def test_foot_control_errors(gait):
@@ -154,3 +161,5 @@ def test_central_difference_step_sets_the_truncation_error():
     assert errors[0] / errors[1] == pytest.approx(100.0, rel=0.01)
     assert abs(central_difference(f, [1.0])[0, 0] - exact) < 1e-8 * exact
     np.testing.assert_array_equal(central_difference(f, [1.0]), central_difference(f, [1.0], rel=FD_REL))
+    with pytest.raises(wl.ModelError, match="positive"):
+        central_difference(f, [1.0], rel=0.0)

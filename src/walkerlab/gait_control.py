@@ -7,16 +7,18 @@ relative to the shank — and held there until the next crossing. The change act
 through the next touchdown (its timing and the state there), so the linearisation of
 :mod:`walkerlab.control` predicts the controlled multipliers from the uncontrolled gait.
 
-Because the foot points are massless and the turned foot carries no ground force when it
-is turned, the controller does no work on the walker: :func:`switch_audit` checks this at
-every switch of a controlled run (the force on the turned foot, its clearance after the
-turn, and the walker's energy before and after).
+The foot points are massless, so a turn does no work on the walker *provided* the turned
+foot carries no ground force while it turns: in this model that is the whole argument, and
+the walker's energy does not even depend on the foot points. What can fail is the
+precondition, and :func:`switch_audit` checks it at every switch of a controlled run: every
+point of the turned foot is in the air just before and just after the turn (so no contact
+is made or broken by it), with its clearance.
 
 The section ``left_swing`` starts a *stride* of the full map, so the left foot keeps the
 angle set at crossing ``k`` through its next stance and lift-off, and is turned again on
 crossing ``k + 1`` while it swings: the previous setting is never part of the state on Σ
 (the trap of a half map that turns the stance foot's angle on the other leg's section, where
-it would be; see ``control_probe.md``).
+it would be; chapter 04 shows that trap on a bouncing ball).
 """
 
 from __future__ import annotations
@@ -42,8 +44,9 @@ __all__ = ["ANKLE", "FOOT_AXES", "foot_rotation", "foot_control_map", "SwitchAud
 ANKLE = np.array([0.0432, 0.0, -0.4195])
 
 #: Foot rotation axes in the shank frame: pitch about the knee hinge axis (positive turns the
-#: toe down, plantarflexion), roll about the fore-aft axis (positive lifts the inner edge of
-#: the left foot), yaw about the shank's long axis (positive turns the toe to the left).
+#: toe down, plantarflexion), roll about the fore-aft axis (positive lifts the outer edge of
+#: the left foot and the inner edge of the right one), yaw about the shank's long axis
+#: (positive turns the toe to the left).
 FOOT_AXES = {"pitch": (0.0, 1.0, 0.0), "roll": (1.0, 0.0, 0.0), "yaw": (0.0, 0.0, 1.0)}
 
 
@@ -81,8 +84,17 @@ def foot_rotation(walker: WalkerSystem, side: str = "L", axis: str = "pitch",
                          f"theta_{side}_{axis}")
 
 
-def _left_foot_clearance(walker: WalkerSystem, x, p) -> float:
-    return float(min(pt[2] for pt in walker.skeleton(x, p)["feet_L"]))
+def _foot_clearance(walker: WalkerSystem, x, p, side: str = "L") -> float:
+    return float(min(pt[2] for pt in walker.skeleton(x, p)["feet_" + side]))
+
+
+def _controlled_side(cmap: ControlledMap) -> str:
+    """The foot whose points the map's control sets (ModelError if not one foot's)."""
+    sides = {name[5] for name in cmap.control.parameters if name.startswith("foot_")}
+    if len(sides) != 1 or not all(n.startswith("foot_") for n in cmap.control.parameters):
+        raise ModelError(f"the control {cmap.parameter!r} does not turn the points of one "
+                         "foot; switch_audit needs a foot_rotation control")
+    return sides.pop()
 
 
 def foot_control_map(walker: WalkerSystem, reference, *, axis: str = "pitch",
@@ -107,10 +119,15 @@ def foot_control_map(walker: WalkerSystem, reference, *, axis: str = "pitch",
     ModelError
         The left foot is not clear of the ground at ``reference`` (it could not be turned
         without a ground force there).
+
+    Notes
+    -----
+    Only the left foot: the stride map starts on ``left_swing``, where the left leg swings.
+    Turning the right foot there would turn a stance foot.
     """
     reference = np.asarray(reference, dtype=float)
     fmap = stride_map(walker, reference=reference, p=p, integrator=integrator)
-    clearance = _left_foot_clearance(walker, reference, fmap.default_parameters())
+    clearance = _foot_clearance(walker, reference, fmap.default_parameters())
     if not clearance > 0.0:
         raise ModelError(f"the left foot is {clearance:.3g} m above the ground at the "
                          "reference state: it must swing clear on the section to be turned")
@@ -119,69 +136,68 @@ def foot_control_map(walker: WalkerSystem, reference, *, axis: str = "pitch",
 
 @dataclass(frozen=True)
 class SwitchAudit:
-    """What each control switch of a run does to the walker (one entry per return).
+    """The precondition of work-free switching, at each control switch of a run.
 
     Attributes
     ----------
     angle_change : ndarray
         ``θ_k − θ_{k−1}`` (rad): how far the foot was turned.
-    foot_force : ndarray
-        Largest ground force on any point of the turned foot just after the turn (N).
     clearance_before, clearance_after : ndarray
-        Lowest height of the turned foot's points above the ground before and after the
-        turn (m).
-    energy_before, energy_after : ndarray
-        Kinetic plus gravitational energy of the walker just before and after the turn (J).
+        Lowest height of the turned foot's points above the ground just before and just
+        after the turn (m).
+    contact_change : ndarray of bool
+        The walker's contact state differs under the two foot settings (the turn made or
+        broke a contact).
     """
 
     angle_change: np.ndarray
-    foot_force: np.ndarray
     clearance_before: np.ndarray
     clearance_after: np.ndarray
-    energy_before: np.ndarray
-    energy_after: np.ndarray
-
-    @property
-    def work(self) -> np.ndarray:
-        """Energy the walker gains at each switch (J): the controller's work on it."""
-        return self.energy_after - self.energy_before
+    contact_change: np.ndarray
 
     @property
     def no_work(self) -> bool:
-        """Every switch leaves the walker's energy unchanged, the turned foot carries no
-        ground force, and no foot point is pushed into the ground."""
-        return bool(np.all(self.work == 0.0) and np.all(self.foot_force == 0.0)
-                    and np.all(self.clearance_after > 0.0))
+        """Every turn happened with the whole foot in the air and changed no contact, so it
+        did no work on the walker (its foot points are massless)."""
+        return bool(np.all(self.clearance_before > 0.0) and np.all(self.clearance_after > 0.0)
+                    and not np.any(self.contact_change))
 
 
-def switch_audit(cmap: ControlledMap, run: ControlRun) -> SwitchAudit:
-    """Check every control switch of a controlled walker run (see :class:`SwitchAudit`).
+def switch_audit(cmap: ControlledMap, run: ControlRun, *,
+                 u_prev: float | None = None) -> SwitchAudit:
+    """Check the precondition of work-free switching at every switch of a controlled walker
+    run (see :class:`SwitchAudit`).
 
     Parameters
     ----------
     cmap : ControlledMap
-        From :func:`foot_control_map` (the left foot turned on ``left_swing``).
+        With a :func:`foot_rotation` control (e.g. from :func:`foot_control_map`).
     run : ControlRun
         A run of :func:`walkerlab.control.simulate_control` on ``cmap``.
+    u_prev : float, optional
+        The foot angle before the run's first switch, as given to ``simulate_control``
+        (default: nominal).
+
+    Raises
+    ------
+    ModelError
+        Not a walker's map, or a control that does not turn one foot.
     """
     walker = cmap.system
     if not isinstance(walker, WalkerSystem):
         raise ModelError("switch_audit needs a walker's controlled map (foot_control_map)")
+    side = _controlled_side(cmap)
     n = run.u.size
-    out = {k: np.zeros(n) for k in ("angle_change", "foot_force", "clearance_before",
-                                    "clearance_after", "energy_before", "energy_after")}
-    m = walker.points_per_foot
-    u_prev = cmap.u_nominal
+    out = {k: np.zeros(n) for k in ("angle_change", "clearance_before", "clearance_after")}
+    out["contact_change"] = np.zeros(n, dtype=bool)
+    u_prev = cmap.u_nominal if u_prev is None else float(u_prev)
     for k in range(n):
         x = cmap.pmap.full_state(cmap.lift(run.z[k], u_prev))
         p_before, p_after = cmap.parameters(u_prev), cmap.parameters(run.u[k])
-        s = cmap.pmap.discrete_state(x, p_after)
-        forces = walker.ground_reactions(x, s, p_after)[:m]
         out["angle_change"][k] = run.u[k] - u_prev
-        out["foot_force"][k] = float(np.max(np.abs(forces)))
-        out["clearance_before"][k] = _left_foot_clearance(walker, x, p_before)
-        out["clearance_after"][k] = _left_foot_clearance(walker, x, p_after)
-        out["energy_before"][k] = sum(walker.energies(x, p_before))
-        out["energy_after"][k] = sum(walker.energies(x, p_after))
+        out["clearance_before"][k] = _foot_clearance(walker, x, p_before, side)
+        out["clearance_after"][k] = _foot_clearance(walker, x, p_after, side)
+        out["contact_change"][k] = not np.array_equal(walker.consistent_discrete(x, p_before),
+                                                      walker.consistent_discrete(x, p_after))
         u_prev = run.u[k]
     return SwitchAudit(**out)

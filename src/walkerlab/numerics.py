@@ -6,6 +6,8 @@ from typing import Callable
 
 import numpy as np
 
+from .errors import ModelError
+
 __all__ = ["FD_REL", "central_difference"]
 
 #: Relative step of central differences: the cube root of machine epsilon, which balances
@@ -32,6 +34,8 @@ def central_difference(fun: Callable[[np.ndarray], np.ndarray], v, *,
     ndarray, shape (m, k)
         Step ``rel · max(|v_j|, 1)`` per column, rounded to a representable difference.
     """
+    if not rel > 0.0:
+        raise ModelError(f"the relative step must be positive, got {rel}")
     v = np.asarray(v, dtype=np.float64)
     w = v.copy()
     cols = []

@@ -153,6 +153,18 @@ class ControlLinearisation:
         """Predicted multipliers of the controlled orbit (eigenvalues of :meth:`closed_loop`)."""
         return multipliers_of(self.closed_loop(law))[0]
 
+    def conditioning(self, law: FeedbackLaw) -> tuple[np.ndarray, np.ndarray]:
+        """Predicted multipliers (by decreasing modulus) and their eigenvalue condition
+        numbers ``‖wᵢ‖‖vᵢ‖/|wᵢᴴvᵢ|`` (left and right eigenvectors): how much an error in
+        the return map's Jacobian moves each one. Large values (1e4 and up) come with nearly
+        repeated placed multipliers of a single-input design and make the design fragile."""
+        J = self.closed_loop(law)
+        mu, V = np.linalg.eig(J)
+        W = np.linalg.inv(V)             # rows: left eigenvectors with W V = I
+        kappa = np.linalg.norm(W, axis=1) * np.linalg.norm(V, axis=0)
+        order = np.argsort(-np.abs(mu), kind="stable")
+        return mu[order], kappa[order]
+
     def naive_multipliers(self, law: FeedbackLaw) -> np.ndarray:
         """Eigenvalues of ``A + b kᵀ`` alone: the prediction that ignores ``b₀`` and ``κ``
         (wrong when :attr:`hidden_state`; shown in the chapter as the trap)."""
@@ -238,7 +250,8 @@ class ControlledMap:
         sec = pmap.section_index
         hp = self.system.event_gradient_p(sec, pmap.reference, pmap.discrete_state(
             pmap.reference, pmap.default_parameters()), pmap.default_parameters())
-        moves = bool(np.any(hp[self.parameter_idx] != 0.0))
+        moves = bool(hp[self.parameter_idx] @ self.control.derivative(self.u_nominal,
+                                                                      self._base) != 0.0)
         if section_coordinate is None:
             if moves:
                 raise ModelError(f"the section {pmap.section!r} moves with {self.parameter!r}: "
@@ -389,9 +402,12 @@ def place_multipliers(lin: ControlLinearisation, targets, *, law: str = "held",
     ----------
     lin : ControlLinearisation
     targets : sequence of complex
-        Desired multipliers (complex ones in conjugate pairs), as many as the controllable
-        dimension: of ``(A, b)`` for a held law without hidden state; of the augmented pair
-        (:meth:`ControlLinearisation.augmented`) when the previous control acts.
+        Desired multipliers (complex ones in conjugate pairs). With ``which="all"``, as many
+        as the controllable dimension: of ``(A, b)`` for a held law without hidden state; of
+        the augmented pair (:meth:`ControlLinearisation.augmented`) when the previous control
+        acts. With ``which="largest"``, any number ``r`` (the ``r`` largest are moved). Keep
+        them distinct and apart from the multipliers left in place: nearly repeated
+        closed-loop multipliers of a single-input design are ill-conditioned.
     law : {"held", "incremental"}
         ``"held"``: ``δu_k = kᵀ δz_k`` (plus ``κ δu_{k−1}`` designed on the augmented state
         when :attr:`~ControlLinearisation.hidden_state`). ``"incremental"``:
@@ -458,9 +474,11 @@ def _place_leading(A, b, targets, tol):
         raise ModelError(f"give between 1 and {n} target multipliers, got {r}")
     moduli = np.sort(np.abs(np.linalg.eigvals(A)))[::-1]
     if r < n and moduli[r - 1] - moduli[r] <= 1e-9 * max(moduli[0], 1e-300):
+        other = f"{r + 1} or {r - 1}" if r > 1 else f"{r + 1}"
         raise ModelError(f"the {r} largest multipliers cannot be separated from the next one "
-                         f"(moduli {np.round(moduli[:r + 1], 9).tolist()}): a complex pair is "
-                         f"moved together, so give {r + 1} or {r - 1} targets")
+                         f"(moduli {np.round(moduli[:r + 1], 9).tolist()}): multipliers of equal "
+                         f"modulus (a complex pair, or a pair +-lambda) are moved together, so "
+                         f"give {other} targets")
     threshold = 0.5 * (moduli[r - 1] + moduli[r]) if r < n else -1.0
     T, Z, sdim = schur(A.T, output="real", sort=lambda re, im: np.hypot(re, im) > threshold)
     if sdim != r:

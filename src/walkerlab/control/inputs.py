@@ -95,8 +95,8 @@ class RotationInput(ControlInput):
     Raises
     ------
     ModelError
-        No points, a point that is not three names, a zero or non-finite axis, or a
-        non-finite pivot.
+        No points, a point that is not three names, a parameter named twice, a zero or
+        non-finite axis, or a non-finite pivot.
     """
 
     def __init__(self, points, pivot, axis, name: str):
@@ -110,8 +110,12 @@ class RotationInput(ControlInput):
             raise ModelError(f"the rotation axis must be a finite non-zero 3-vector, got {axis}")
         if pivot.size != 3 or not np.all(np.isfinite(pivot)):
             raise ModelError(f"the pivot must be a finite 3-vector, got {pivot}")
+        names = tuple(n for pt in points for n in pt)
+        if len(set(names)) != len(names):
+            raise ModelError(f"a parameter appears twice among the points {points}: each "
+                             "point needs its own three parameters")
         self.points = tuple(points)
-        self.parameters = tuple(n for pt in points for n in pt)
+        self.parameters = names
         self.pivot = pivot
         self.axis = axis / np.linalg.norm(axis)
         self.name = name

@@ -141,7 +141,8 @@ def measure_multipliers(cmap: ControlledMap, law: FeedbackLaw, *,
         Relative step of the differences (:func:`walkerlab.numerics.central_difference`).
         A strongly curved map (a walker's stride map, where a hip-height change loads a
         stiff ground spring) needs a smaller step than the default, and then tight
-        integration tolerances so that the differences are not noise.
+        integration tolerances so that the differences are not noise: build the map (and so
+        ``cmap``) with them, e.g. ``PoincareMap(..., integrator={"rtol": 1e-12, ...})``.
 
     Returns
     -------
@@ -193,7 +194,8 @@ def returns_to_orbit(cmap: ControlledMap, law: FeedbackLaw | None, z0, z_ref, *,
     returns : int
         Returns needed (−1 when not converged).
     failed : bool
-        The simulation stopped with an error (a fall, Zeno impacts, section not reached).
+        The simulation stopped with an error (a fall, Zeno impacts, section not reached) or
+        reached a non-finite state.
     """
     z = np.asarray(z0, dtype=float).copy()
     z_ref = np.asarray(z_ref, dtype=float)
@@ -201,6 +203,8 @@ def returns_to_orbit(cmap: ControlledMap, law: FeedbackLaw | None, z0, z_ref, *,
         u_prev = cmap.u_nominal if law is None else law.u_ref
     for k in range(cycles + 1):
         d = float(np.max(np.abs(z - z_ref)))
+        if not np.isfinite(d):
+            return False, -1, True
         if d < tol:
             return True, k, False
         if d > escape or k == cycles:

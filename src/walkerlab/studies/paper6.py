@@ -35,6 +35,7 @@ from ..analysis.orbits import find_periodic_orbit
 from ..control import discontinuity, inputs, simulation
 from ..control.discontinuity import FeedbackLaw, multiplier_distance, place_multipliers
 from ..control.simulation import measure_multipliers, returns_to_orbit, simulate_control
+from ..errors import ModelError
 from ..gait_control import foot_control_map, switch_audit
 from ..gaits import load_gait, stride_map
 from ..hybrid import core
@@ -43,13 +44,17 @@ from ..models.walker import walker_2d
 from ..sweep import grid, sweep
 from . import paper1, run_study, study_main
 
-__all__ = ["controlled_gait", "TARGETS", "LIMIT", "MEASUREMENT", "gain_study", "basin_slice",
-           "STUDIES", "run"]
+__all__ = ["controlled_gait", "TARGETS", "KICKS", "LIMIT", "MEASUREMENT", "design",
+           "measurement_map", "gain_study", "basin_slice", "STUDIES", "run"]
 
-#: controlled multipliers the designs put the unstable ones at, largest first (as many as
-#: there are unstable ones; distinct, and apart from the multipliers left in place, because
-#: a repeated or nearly repeated multiplier is ill-conditioned and cannot be measured)
-TARGETS = (0.3, 0.2, 0.4)
+#: number of unstable multipliers -> the controlled multipliers the design puts them at
+#: (the rest stay where they are). Spread apart, and apart from the kept ones: nearly
+#: repeated placed multipliers of a single-input design have eigenvalue condition numbers of
+#: 1e5 (three reals 0.2, 0.3, 0.4 on the 3D gait) against 3e3 for this spread.
+TARGETS = {1: (0.3,), 2: (0.3 + 0.3j, 0.3 - 0.3j), 3: (0.3 + 0.3j, 0.3 - 0.3j, -0.3)}
+#: perturbations of the walks, largest first: each gait's walk uses the largest whose
+#: controlled walk converges (the linear design's reach differs from gait to gait)
+KICKS = (0.02, 0.01, 0.005)
 #: largest foot turn per stride (rad) allowed to the laws of the walks and the basin
 LIMIT = 0.1
 #: gain scales (multiples of the designed gain) at which multipliers are measured
@@ -113,10 +118,20 @@ def controlled_gait(name: str, axis: str = "pitch") -> SimpleNamespace:
                            lin=cmap.linearise(orbit.z), parameters=params)
 
 
-def _design(setup, limit=np.inf):
-    """The law moving the unstable multipliers to :data:`TARGETS`, the rest left in place."""
-    n_unstable = int(np.sum(np.abs(setup.lin.open_loop_multipliers) > 1.0))
-    return place_multipliers(setup.lin, TARGETS[:n_unstable], which="largest", limit=limit)
+def design(lin, limit: float = np.inf):
+    """The law moving a gait's unstable multipliers to :data:`TARGETS`, the rest left in
+    place.
+
+    Raises
+    ------
+    ModelError
+        The gait has no unstable multiplier, or more than :data:`TARGETS` provides for.
+    """
+    n_unstable = int(np.sum(np.abs(lin.open_loop_multipliers) > 1.0))
+    if n_unstable not in TARGETS:
+        raise ModelError(f"the gait has {n_unstable} unstable multipliers; the chapter's "
+                         f"designs are for {sorted(TARGETS)} (add targets to TARGETS)")
+    return place_multipliers(lin, TARGETS[n_unstable], which="largest", limit=limit)
 
 
 def measurement_map(setup):
@@ -126,7 +141,7 @@ def measurement_map(setup):
 
 
 def gain_study(name: str, axis: str = "pitch", scales=SCALES, start: str = "u9",
-               kick: float = 0.02, strides: int = 40, steps=(MEASUREMENT["rel"],)) -> dict:
+               kicks=KICKS, strides: int = 40, steps=(MEASUREMENT["rel"],)) -> dict:
     """Predicted and measured multipliers of one gait against the gain, and a controlled
     walk from a perturbed start (with the same start uncontrolled).
 
@@ -138,8 +153,9 @@ def gain_study(name: str, axis: str = "pitch", scales=SCALES, start: str = "u9",
         Multiples of the designed gain at which the closed loop is measured.
     start : str
         Map coordinate perturbed for the walks.
-    kick : float
-        Its perturbation.
+    kicks : sequence of float
+        Its perturbations to try, largest first: the walks use the largest whose controlled
+        walk converges (ends within a tenth of the kick).
     strides : int
         Length of the walks.
     steps : sequence of float
@@ -152,12 +168,15 @@ def gain_study(name: str, axis: str = "pitch", scales=SCALES, start: str = "u9",
         ``gamma`` (when on the slope branch), ``z``, ``period``, ``open_loop``, ``gain``,
         ``scales``, ``predicted`` and ``measured`` (multipliers at each scale, complex as
         pairs), ``distance`` (worst paired disagreement of the four largest),
-        ``step_check`` (step -> that distance at the designed gain), the walks
+        ``step_check`` (step -> that distance at the designed gain), ``tolerance_gap``
+        (distance between the predictions at the default and at the measurement
+        tolerances), ``condition`` (eigenvalue condition numbers of the five largest
+        predicted multipliers at the design), ``kick`` and ``kicks_survived``, the walks
         ``controlled`` / ``free`` (``distance``, ``u``, ``time``, ``error``) and the switch
         audit of the controlled walk (``work``, ``foot_force``, ``clearance_after``).
     """
     setup = controlled_gait(name, axis)
-    law = _design(setup)
+    law = design(setup.lin)
     tight = measurement_map(setup)
     predicted, measured, distance = [], [], []
     for s in scales:
@@ -169,12 +188,22 @@ def gain_study(name: str, axis: str = "pitch", scales=SCALES, start: str = "u9",
     designed = setup.lin.multipliers(law)
     step_check = {f"{h:g}": multiplier_distance(
         designed[:4], measure_multipliers(tight, law, rel=h)[0][:4]) for h in steps[1:]}
-    z0 = setup.orbit.z.copy()
-    z0[setup.cmap.coordinate_names.index(start)] += kick
+    lin_tight = tight.linearise(setup.orbit.z)
+    tolerance_gap = multiplier_distance(designed[:4], lin_tight.multipliers(
+        lin_tight.law(law.gain))[:4])
+    condition = setup.lin.conditioning(law)[1][:5]
     limited = FeedbackLaw(law.gain, law.z_ref, law.u_ref, limit=LIMIT)
-    walks = {}
+    survived, walks = [], {}
+    for kick in kicks:
+        z0 = setup.orbit.z.copy()
+        z0[setup.cmap.coordinate_names.index(start)] += kick
+        run = simulate_control(setup.cmap, z0, strides, limited)
+        ok = run.completed and run.distance(setup.orbit.z)[-1] < 0.1 * kick
+        survived.append(bool(ok))
+        if ok or kick == kicks[-1]:
+            break
     for key, schedule in (("controlled", limited), ("free", None)):
-        r = simulate_control(setup.cmap, z0, strides, schedule)
+        r = run if key == "controlled" else simulate_control(setup.cmap, z0, strides, None)
         walks[key] = dict(distance=r.distance(setup.orbit.z), u=r.u, time=r.time,
                           error=None if r.error is None else str(r.error))
         if key == "controlled":
@@ -182,9 +211,12 @@ def gain_study(name: str, axis: str = "pitch", scales=SCALES, start: str = "u9",
     return dict(parameters=setup.parameters, z=setup.orbit.z, period=setup.orbit.time,
                 open_loop=np.asarray(setup.lin.open_loop_multipliers, dtype=complex),
                 gain=law.gain, scales=list(scales), predicted=predicted, measured=measured,
-                distance=distance, step_check=step_check, start=start, kick=kick, **walks,
-                audit=dict(work=audit.work, foot_force=audit.foot_force,
+                distance=distance, step_check=step_check, tolerance_gap=tolerance_gap,
+                condition=condition, start=start, kick=kick,
+                kicks_survived=dict(zip(map(str, kicks), survived)), **walks,
+                audit=dict(clearance_before=audit.clearance_before,
                            clearance_after=audit.clearance_after,
+                           contact_change=audit.contact_change,
                            angle_change=audit.angle_change))
 
 
@@ -192,7 +224,7 @@ def _basin_point(name: str, axis: str, axes: list, da: float, db: float, cycles:
                  tol: float, escape: float) -> dict:
     """One start of the basin slice (run on a worker; the gait is built once per process)."""
     setup = controlled_gait(name, axis)
-    law = _design(setup, limit=LIMIT)
+    law = design(setup.lin, limit=LIMIT)
     z0 = setup.orbit.z.copy()
     names = setup.cmap.coordinate_names
     z0[names.index(axes[0])] += da
@@ -227,10 +259,9 @@ def basin_slice(name: str = "A", axis: str = "pitch", axes=("u1", "u9"),
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
     "paper6-gain-A": (gain_study, {"name": "A", "steps": (3e-7, 1e-6, 6e-6)}),
-    "paper6-gain-C": (gain_study, {"name": "C", "kick": 0.005}),
+    "paper6-gain-C": (gain_study, {"name": "C"}),
     "paper6-gain-3d": (gain_study, {"name": "3d", "axis": "yaw", "scales": (0.5, 1.0, 1.5),
-                                    "kick": 0.005, "strides": 30,
-                                    "steps": (3e-7, 1e-6, 6e-6)}),
+                                    "strides": 30, "steps": (3e-7, 1e-6, 6e-6)}),
     "paper6-basin-A": (basin_slice, {}),
 }
 
