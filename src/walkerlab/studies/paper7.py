@@ -11,8 +11,9 @@ zero and its muscles at rest (``MusculoskeletalWalker.from_passive_state`` of
   sole, torso offset) with the chapter's muscles (:func:`muscles`: Geyer & Herr's seven per
   leg, reference angles calibrated to the passive gait, ankle stretch reflexes);
 * ``no_muscles``: the same walker with its muscles 10⁶ times weaker (the ligament alone);
-* ``controlled``: the passive walker under the foot-turn control of paper 6
-  (:func:`controller`), the local alternative to muscles.
+* ``controlled``, ``controlled_small``, ``controlled_tiny``: the passive walker under the
+  foot-turn control of paper 6 (:func:`controller`), the local alternative to muscles, with
+  the designed gain and with it scaled by 1e-2 and 1e-3 (:data:`CONTROL_SCALES`).
 
 The slices take minutes, so the chapter loads them with :func:`run` (stored in
 ``data/cache/`` under a hash of their inputs and code). Recompute with::
@@ -44,7 +45,7 @@ from ..models import musculoskeletal as msk_module
 from ..sweep import grid, sweep
 from . import paper6, run_study, study_main
 
-__all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "passive_ranges", "muscles", "walker",
+__all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passive_ranges", "muscles", "walker",
            "controller", "start_state", "strides_walked", "nominal_runs", "basin_slice",
            "STUDIES", "run", "main"]
 
@@ -55,7 +56,10 @@ INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9}
 MAX_STRIDES = 10
 
 #: the models compared (see the module docstring)
-CONFIGS = ("passive", "muscles", "no_muscles", "controlled")
+#: gain scale of each controlled configuration (the design saturates; smaller gains do not)
+CONTROL_SCALES = {"controlled": 1.0, "controlled_small": 1e-2, "controlled_tiny": 1e-3}
+
+CONFIGS = ("passive", "muscles", "no_muscles") + tuple(CONTROL_SCALES)
 
 #: where the foot-turn control of the ``controlled`` configuration puts the passive gait's
 #: leading multiplier (the torso's spin-down, 0.943: the gait is stable, and its other
@@ -86,7 +90,7 @@ def muscles(strength: float = 1.0) -> tuple:
 
 @lru_cache(maxsize=None)
 def _walker(config: str):
-    if config in ("passive", "controlled"):
+    if config == "passive" or config in CONTROL_SCALES:
         return load_gait("2d_symmetric").walker()
     return msk_module.musculoskeletal_walker(
         "2d", muscles=muscles(1.0 if config == "muscles" else 1e-6))
@@ -131,7 +135,7 @@ def start_state(config: str, du7: float = 0.0, du9: float = 0.0) -> np.ndarray:
     x = np.array(gait.x, dtype=float)
     x[passive.nq + passive.q_index(7)] += du7
     x[passive.nq + passive.q_index(9)] += du9
-    if config in ("passive", "controlled"):
+    if config == "passive" or config in CONTROL_SCALES:
         return x
     return walker(config).from_passive_state(x, passive)
 
@@ -151,14 +155,15 @@ def strides_walked(config: str, du7: float = 0.0, du9: float = 0.0,
         ``save_steps`` for the controlled walker (its run is a sequence of strides: use
         :func:`controller` and :func:`walkerlab.control.simulate_control`).
     """
-    if config == "controlled":
+    if config in CONTROL_SCALES:
         if save_steps:
             raise ModelError("the controlled walker runs stride by stride; simulate it with "
                              "walkerlab.control.simulate_control(*controller()...) for its "
                              "trajectories")
         cmap, law = controller()
         z0 = start_state(config, du7, du9)[cmap.pmap.free]
-        return int(simulate_control(cmap, z0, max_strides, law).u.size)
+        return int(simulate_control(cmap, z0, max_strides,
+                                    law.scaled(CONTROL_SCALES[config])).u.size)
     w = walker(config)
     x0 = start_state(config, du7, du9)
     tr = integrate(w, x0, 2.0 * max_strides, s0=w.consistent_discrete(x0),
