@@ -9,12 +9,31 @@ built from the helpers below."""
 from __future__ import annotations
 
 import argparse
+import hashlib
+import inspect
 from pathlib import Path
 from typing import Callable, Iterable
 
 from ..results import cache_path, cached, to_jsonable
 
-__all__ = ["run_study", "study_key", "study_path", "compute_studies", "study_main"]
+__all__ = ["code_digest", "run_study", "study_key", "study_path", "compute_studies",
+           "study_main"]
+
+
+def code_digest(*parts) -> str:
+    """16 hex digits of SHA-256 over ``parts`` in order: a module, class or function gives
+    its source code, a :class:`~pathlib.Path` its bytes, a string its text. A study's
+    digest lists what its result depends on besides its arguments, so that a change to any
+    of them recomputes it."""
+    h = hashlib.sha256()
+    for part in parts:
+        if isinstance(part, Path):
+            h.update(part.read_bytes())
+        elif isinstance(part, str):
+            h.update(part.encode())
+        else:
+            h.update(inspect.getsource(part).encode())
+    return h.hexdigest()[:16]
 
 
 def run_study(studies: dict, digest: Callable, name: str) -> dict:

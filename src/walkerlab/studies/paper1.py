@@ -19,7 +19,7 @@ from ..gaits import load_gait, stride_map
 from ..hybrid.integrate import integrate
 from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
 from ..reference_gaits import embed_2d_state
-from . import compute_studies, run_study, study_main
+from . import code_digest, compute_studies, run_study, study_main
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "quasiperiodic_section", "quasiperiodic_gait", "hip_track", "gait_classification",
@@ -302,16 +302,10 @@ STUDIES = {
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments: its own code, the walker
     models and the stored reference gaits."""
-    import hashlib
-    import inspect
     from .. import gaits, reference_gaits
     from ..models import walker as walker_module
-    h = hashlib.sha256(inspect.getsource(fn).encode())
-    for module in (walker_module, gaits, reference_gaits):
-        h.update(inspect.getsource(module).encode())
-    for path in sorted(gaits.DATA_DIR.glob("*.json")):
-        h.update(path.read_bytes())
-    return h.hexdigest()[:16]
+    return code_digest(fn, walker_module, gaits, reference_gaits,
+                       *sorted(gaits.DATA_DIR.glob("*.json")))
 
 
 def run(name: str) -> dict:

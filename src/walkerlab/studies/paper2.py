@@ -16,8 +16,6 @@ evaluations do not).
 
 from __future__ import annotations
 
-import hashlib
-import inspect
 import sys
 
 import numpy as np
@@ -31,7 +29,7 @@ from ..foot_width import FootWidthMap
 from ..gaits import load_gait
 from ..models.walker import extended_2d_walker, walker_2d
 from ..reference_gaits import embed_2d_state
-from . import compute_studies, run_study, study_main
+from . import code_digest, compute_studies, run_study, study_main
 from .paper1 import _inputs_digest
 
 __all__ = ["EXPANSION", "WIDTHS", "gait_map", "lateral_multipliers", "lateral_jacobian",
@@ -234,12 +232,9 @@ def _digest(fn) -> str:
     """Paper 1's digest (the study's code, walker models, gaits, stored gaits) plus the
     normal-form module, the walker map, this module's helpers and the normal-form studies
     that the others start from."""
-    h = hashlib.sha256(_inputs_digest(fn).encode())
-    for obj in (normal_forms, foot_width, gait_map, lateral_multipliers, lateral_jacobian,
-                _convergence, manifold, normal_form, asymmetric_manifold,
-                asymmetric_normal_form):
-        h.update(inspect.getsource(obj).encode())
-    return h.hexdigest()[:16]
+    return code_digest(_inputs_digest(fn), normal_forms, foot_width, gait_map,
+                       lateral_multipliers, lateral_jacobian, _convergence, manifold,
+                       normal_form, asymmetric_manifold, asymmetric_normal_form)
 
 
 def run(name: str) -> dict:

@@ -34,7 +34,7 @@ from ..errors import ModelError
 from ..hybrid.integrate import integrate
 from ..hybrid.system import HybridSystem
 from ..models.impact_oscillator import van_der_pol_impact
-from . import run_study, study_main
+from . import code_digest, run_study, study_main
 
 __all__ = ["GrazingSetup", "grazing_setup", "one_iterate_jumps", "post_grazing_attractor",
            "post_grazing_scan", "predicted_scan", "DELTAS", "STUDIES", "run"]
@@ -315,15 +315,10 @@ STUDIES = {
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments: this module, the model and
     the analysis modules it calls."""
-    import hashlib
-    import inspect
     from ..analysis import grazing, invariant_curves, lyapunov
     from ..models import impact_oscillator
-    h = hashlib.sha256(inspect.getsource(fn).encode())
-    for module in (sys.modules[__name__], impact_oscillator, grazing, invariant_curves,
-                   lyapunov):
-        h.update(inspect.getsource(module).encode())
-    return h.hexdigest()[:16]
+    return code_digest(fn, sys.modules[__name__], impact_oscillator, grazing,
+                       invariant_curves, lyapunov)
 
 
 def run(name: str) -> dict:

@@ -12,8 +12,6 @@ Recompute them with::
 
 from __future__ import annotations
 
-import hashlib
-import inspect
 import sys
 from types import SimpleNamespace
 
@@ -29,7 +27,7 @@ from ..models import braille_printer as printer_module
 from ..models import hopping_robot as hopper_module
 from ..models.braille_printer import braille_printer
 from ..models.hopping_robot import hopping_contact, hopping_robot
-from . import run_study, study_main
+from . import code_digest, run_study, study_main
 
 __all__ = ["INTEGRATOR", "printer", "hopper", "printer_basins", "hopper_basins", "STUDIES",
            "run"]
@@ -150,11 +148,8 @@ STUDIES = {
 def _inputs_digest(fn) -> str:
     """Hash of the code a study runs besides its arguments: itself, the control modules, the
     two models and the integrator core."""
-    h = hashlib.sha256(inspect.getsource(sys.modules[__name__]).encode())
-    for module in (discontinuity, inputs, simulation, printer_module, hopper_module, core):
-        h.update(inspect.getsource(module).encode())
-    h.update(fn.__name__.encode())
-    return h.hexdigest()[:16]
+    return code_digest(sys.modules[__name__], discontinuity, inputs, simulation,
+                       printer_module, hopper_module, core, fn.__name__)
 
 
 def run(name: str) -> dict:

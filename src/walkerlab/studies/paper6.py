@@ -23,8 +23,6 @@ their inputs and code in ``data/cache/``). Recompute them with::
 from __future__ import annotations
 
 import functools
-import hashlib
-import inspect
 import sys
 from types import SimpleNamespace
 
@@ -42,7 +40,7 @@ from ..hybrid import core
 from ..models import walker as walker_module
 from ..models.walker import walker_2d
 from ..sweep import grid, sweep
-from . import paper1, run_study, study_main
+from . import code_digest, paper1, run_study, study_main
 
 __all__ = ["controlled_gait", "TARGETS", "KICKS", "LIMIT", "MEASUREMENT", "design",
            "measurement_map", "gain_study", "basin_slice", "STUDIES", "run"]
@@ -270,14 +268,9 @@ def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments: this module, the control and
     gait-control modules, the walker models and stored gaits, the integrator core, and the
     paper-1 slope branches the 2D gaits start from."""
-    h = hashlib.sha256(inspect.getsource(sys.modules[__name__]).encode())
-    for module in (discontinuity, inputs, simulation, gait_control, gaits, walker_module, core):
-        h.update(inspect.getsource(module).encode())
-    for path in sorted(gaits.DATA_DIR.glob("*.json")):
-        h.update(path.read_bytes())
-    h.update(paper1._inputs_digest(paper1.symmetric_branches).encode())
-    h.update(fn.__name__.encode())
-    return h.hexdigest()[:16]
+    return code_digest(sys.modules[__name__], discontinuity, inputs, simulation, gait_control,
+                       gaits, walker_module, core, *sorted(gaits.DATA_DIR.glob("*.json")),
+                       paper1._inputs_digest(paper1.symmetric_branches), fn.__name__)
 
 
 def run(name: str) -> dict:

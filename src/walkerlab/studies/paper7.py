@@ -23,8 +23,6 @@ The slices take minutes, so the chapter loads them with :func:`run` (stored in
 
 from __future__ import annotations
 
-import hashlib
-import inspect
 import sys
 from functools import lru_cache
 
@@ -43,7 +41,7 @@ from ..hybrid.integrate import integrate
 from ..models import muscles as muscles_module
 from ..models import musculoskeletal as msk_module
 from ..sweep import grid, sweep
-from . import paper6, run_study, study_main
+from . import code_digest, paper6, run_study, study_main
 
 __all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passive_ranges", "muscles", "walker",
            "controller", "start_state", "strides_walked", "nominal_runs", "basin_slice",
@@ -219,16 +217,12 @@ def _inputs_digest(fn) -> str:
     from ..gaits import DATA_DIR
     from ..mechanics import walker_equations
     from ..models import walker as walker_module
-    h = hashlib.sha256(inspect.getsource(sys.modules[__name__]).encode())
-    for module in (msk_module, muscles_module, walker_module, walker_equations, core,
-                   discontinuity, inputs, simulation, gait_control, gaits, paper6):
-        h.update(inspect.getsource(module).encode())
     here = Path(msk_module.__file__).parent
-    for name in ("musculoskeletal_kernels_template.py", "walker_kernels_template.py"):
-        h.update((here / name).read_bytes())
-    h.update((DATA_DIR / "2d_symmetric.json").read_bytes())
-    h.update(fn.__name__.encode())
-    return h.hexdigest()[:16]
+    return code_digest(sys.modules[__name__], msk_module, muscles_module, walker_module,
+                       walker_equations, core, discontinuity, inputs, simulation, gait_control,
+                       gaits, paper6, here / "musculoskeletal_kernels_template.py",
+                       here / "walker_kernels_template.py", DATA_DIR / "2d_symmetric.json",
+                       fn.__name__)
 
 
 def run(name: str) -> dict:
