@@ -237,3 +237,24 @@ def test_kernels_must_have_their_signature():
         out[0] = 0.0
     with pytest.raises(wl.ModelError, match="rhs_kernel"):
         wl.HybridSystem("bad", ("x",), {}, [], plain, _no_events, _identity_reset)
+
+
+def test_fast_call_path_gives_the_dispatchers_results_and_checks_its_arguments(garcia,
+                                                                                garcia_orbit):
+    import importlib
+    from walkerlab.hybrid import core
+    integrate_module = importlib.import_module("walkerlab.hybrid.integrate")
+    x0 = np.array(garcia_orbit.z)
+    fast = wl.integrate(garcia, x0, 10.0)
+    assert "get_compile_result" in vars(garcia.rhs)          # the lookups are memoized
+    run_core = integrate_module._run_core
+    try:
+        integrate_module._run_core = core.integrate_core      # numba's own dispatch
+        slow = wl.integrate(garcia, x0, 10.0)
+    finally:
+        integrate_module._run_core = run_core
+    assert np.array_equal(fast.x, slow.x) and fast.events.sequence() == slow.events.sequence()
+    args = list(integrate_module._core_entry()[1])
+    assert sum(a is not None for a in args) == 20             # every array argument checked
+    with pytest.raises(TypeError):                            # a wrong dtype goes to numba
+        run_core(*([None] * 9 + [np.zeros(3)] + [np.zeros(1)] * 19))

@@ -5,9 +5,11 @@ See :mod:`walkerlab.hybrid.core` for the algorithm and its guarantees.
 
 from __future__ import annotations
 
+import functools
 from typing import Iterable, Mapping
 
 import numpy as np
+from numba.core import types as nbtypes
 
 from ..errors import (EventError, IntegrationError, MaxStepsError, ModelError,
                       NonFiniteStateError, StepSizeError, ZenoError)
@@ -26,6 +28,8 @@ _STATUS_NAMES = {core.STATUS_END: "end", core.STATUS_TERMINAL: "terminal",
 
 
 def _kernel_args(system: HybridSystem):
+    """The kernels in ``integrate_core``'s order (absent ones replaced by the placeholders)
+    and the capability flags saying which ones the model provides."""
     caps = np.zeros(core.N_CAPS, dtype=np.int64)
     caps[core.C_JAC] = system.jac is not None
     caps[core.C_RHS_P] = system.rhs_p is not None
@@ -33,11 +37,42 @@ def _kernel_args(system: HybridSystem):
     caps[core.C_EGRAD_P] = system.event_grad_p is not None
     caps[core.C_RJAC] = system.reset_jac is not None
     caps[core.C_RJAC_P] = system.reset_jac_p is not None
-    return (system.rhs, system.jac or K.MISSING_JAC, system.rhs_p or K.MISSING_JAC,
-            system.events_kernel, system.event_grad or K.MISSING_EVENT_GRAD,
-            system.event_grad_p or K.MISSING_EVENT_GRAD, system.reset,
-            system.reset_jac or K.MISSING_RESET_JAC, system.reset_jac_p or K.MISSING_RESET_JAC,
-            caps)
+    kernels = (system.rhs, system.jac or K.MISSING_JAC, system.rhs_p or K.MISSING_JAC,
+               system.events_kernel, system.event_grad or K.MISSING_EVENT_GRAD,
+               system.event_grad_p or K.MISSING_EVENT_GRAD, system.reset,
+               system.reset_jac or K.MISSING_RESET_JAC,
+               system.reset_jac_p or K.MISSING_RESET_JAC)
+    for kernel in kernels:
+        K.memoize_compile_result(kernel)
+    return kernels + (caps,)
+
+
+@functools.cache
+def _core_entry():
+    """The compiled ``integrate_core`` (it has one explicit signature) and the dtype and
+    rank its array arguments must have."""
+    (signature,) = core.integrate_core.signatures
+    arrays = [(np.dtype(str(t.dtype)), t.ndim) if isinstance(t, nbtypes.Array) else None
+              for t in signature]
+    return core.integrate_core.overloads[signature].entry_point, arrays
+
+
+def _run_core(*args):
+    """``integrate_core(*args)``, calling its machine code directly.
+
+    The dispatcher's own call works out numba types of all 29 arguments every time, which
+    for the nine kernels alone costs about 0.15 ms; the arguments' types are fixed here, so
+    they are only checked (and the dispatcher, which raises a TypeError on a mismatch, is
+    used if one does not fit).
+    """
+    entry, arrays = _core_entry()
+    for value, expected in zip(args, arrays):
+        if expected is not None and not (isinstance(value, np.ndarray)
+                                         and value.dtype == expected[0]
+                                         and value.ndim == expected[1]
+                                         and value.flags.c_contiguous):
+            return core.integrate_core(*args)
+    return entry(*args)
 
 
 def _terminal_counts(system, terminal) -> np.ndarray:
@@ -202,10 +237,10 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         armed0 = np.asarray(armed, dtype=bool).astype(np.int64).ravel()
         if armed0.size != system.m:
             raise ModelError(f"armed must have one entry per event ({system.m}), got {armed0.size}")
-    out = core.integrate_core(*_kernel_args(system), tab.A, tab.B, tab.C, tab.E, tab.E3,
-                              tab.dense, tab.int_params(), x0v, s0v, pv, S0, fopts, iopts,
-                              system.directions, _terminal_counts(system, terminal), sp_idx, te,
-                              blank_until, armed0)
+    out = _run_core(*_kernel_args(system), tab.A, tab.B, tab.C, tab.E, tab.E3,
+                       tab.dense, tab.int_params(), x0v, s0v, pv, S0, fopts, iopts,
+                       system.directions, _terminal_counts(system, terminal), sp_idx, te,
+                       blank_until, armed0)
     (status, info, t, x, s, S, S_pre, occ, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr,
      st_t, st_x, st_s, out_x, out_s, clear_v, clear_t, clear_x, armed_end) = out
     names = system.event_names
