@@ -8,7 +8,8 @@ import pytest
 
 import walkerlab as wl
 from walkerlab import control as C
-from walkerlab.gait_control import ANKLE, foot_control_map, foot_rotation, switch_audit
+from walkerlab.gait_control import (ANKLE, foot_control_map, foot_rotation, refined_control_map,
+                                    switch_audit)
 from walkerlab.gaits import load_gait, stride_map
 from walkerlab.numerics import central_difference
 
@@ -163,3 +164,14 @@ def test_central_difference_step_sets_the_truncation_error():
     np.testing.assert_array_equal(central_difference(f, [1.0]), central_difference(f, [1.0], rel=FD_REL))
     with pytest.raises(wl.ModelError, match="positive"):
         central_difference(f, [1.0], rel=0.0)
+
+
+def test_refined_control_map_starts_on_the_gait():
+    rec = load_gait("2d_symmetric")
+    w = rec.walker()
+    rough = np.array(rec.x)
+    rough[w.nq + w.q_index(7)] += 1e-4                   # off the gait
+    x, orbit, cmap = refined_control_map(w, rough)
+    assert orbit.residual < 1e-9 and np.array_equal(x[cmap.pmap.free], orbit.z)
+    assert not np.array_equal(x, rough) and np.max(np.abs(x - np.array(rec.x))) < 1e-6
+    assert cmap.control.parameters == foot_control_map(w, x).control.parameters

@@ -10,7 +10,7 @@ import pytest
 
 from walkerlab import integrate
 from walkerlab.errors import ModelError
-from walkerlab.mechanics.walker_equations import derive_walker
+from walkerlab.mechanics.walker_equations import INPUT_NAMES, derive_walker
 from walkerlab.models import muscles as mus
 from walkerlab.models import musculoskeletal as msk
 from walkerlab.models import walker as W
@@ -130,6 +130,7 @@ def test_bad_muscle_is_reported():
 # ---- the extended derivation ---------------------------------------------------------------
 
 #: sha256 of the generated equations of the passive walkers before the feet option existed
+#: (the derivative functions and the input count ``NW`` came later, appended)
 PASSIVE_SOURCES = {
     "2d": "12e4ad8add3e5b0a1b24a5d50f0f3377fafcc638e94ba6564f60ab1c50eeb6dc",
     "planar": "0de861351146f8de51f7c463f3f59f79c3628329c5c31f2c8853da20558ae5f5",
@@ -139,8 +140,9 @@ PASSIVE_SOURCES = {
 
 @pytest.mark.parametrize("variant", sorted(PASSIVE_SOURCES))
 def test_passive_walker_code_is_unchanged(variant):
-    src = W._equations_source(variant)
-    assert hashlib.sha256(src.encode()).hexdigest() == PASSIVE_SOURCES[variant]
+    src = W._equations_source(variant).replace(f"NW = {len(INPUT_NAMES)}\n", "", 1)
+    equations = src[:src.index("\n\n\n@numba.njit(cache=True)\ndef mass_forcing_jac")] + "\n"
+    assert hashlib.sha256(equations.encode()).hexdigest() == PASSIVE_SOURCES[variant]
 
 
 def test_feet_add_two_coordinates():

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .analysis.orbits import PeriodicOrbit, find_periodic_orbit
 from .control.discontinuity import ControlledMap
 from .control.inputs import RotationInput
 from .control.simulation import ControlRun
@@ -34,8 +35,8 @@ from .errors import ModelError
 from .gaits import stride_map
 from .models.walker import WalkerSystem
 
-__all__ = ["ANKLE", "FOOT_AXES", "foot_rotation", "foot_control_map", "SwitchAudit",
-           "switch_audit"]
+__all__ = ["ANKLE", "FOOT_AXES", "foot_rotation", "foot_control_map", "refined_control_map",
+           "SwitchAudit", "switch_audit"]
 
 #: Ankle position in the shank frame (m): fore-aft as the shank's centre of mass, 6 cm above
 #: the App. A toe point. Chosen here: the thesis' walkers have locked ankles and give no
@@ -132,6 +133,39 @@ def foot_control_map(walker: WalkerSystem, reference, *, axis: str = "pitch",
         raise ModelError(f"the left foot is {clearance:.3g} m above the ground at the "
                          "reference state: it must swing clear on the section to be turned")
     return ControlledMap(fmap, foot_rotation(walker, "L", axis, ankle))
+
+
+def refined_control_map(walker: WalkerSystem, x, *, axis: str = "pitch",
+                        ankle=None) -> tuple[np.ndarray, PeriodicOrbit, ControlledMap]:
+    """A gait refined on the walker's stride map, with its :func:`foot_control_map`.
+
+    Parameters
+    ----------
+    walker : WalkerSystem
+    x : array-like
+        A full state on ``left_swing`` near a period-1 gait (e.g. a stored gait's).
+    axis, ankle
+        As :func:`foot_rotation`.
+
+    Returns
+    -------
+    x : ndarray
+        The full state on the gait (``x`` with the map coordinates from Newton).
+    orbit : PeriodicOrbit
+        The gait on the stride map.
+    cmap : ControlledMap
+        The control map, built at the refined state.
+
+    Raises
+    ------
+    walkerlab.errors.ConvergenceError
+        Newton does not converge from ``x``.
+    """
+    x = np.array(x, dtype=float)
+    fmap = stride_map(walker, reference=x)
+    orbit = find_periodic_orbit(fmap, x[fmap.free])
+    x[fmap.free] = orbit.z
+    return x, orbit, foot_control_map(walker, x, axis=axis, ankle=ankle)
 
 
 @dataclass(frozen=True)

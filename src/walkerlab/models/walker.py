@@ -39,7 +39,7 @@ from ..mechanics import walker_equations as weq
 from ..mechanics.codegen import CodegenTimes, GeneratedFunction, generate_source, \
     load_cached_module
 
-__all__ = ["PARAMETERS", "WalkerSystem", "walker_2d", "planar_walker", "extended_2d_walker",
+__all__ = ["PARAMETERS", "SOURCE_FILES", "WalkerSystem", "walker_2d", "planar_walker", "extended_2d_walker",
            "walker_3d", "walker_from_parameters", "codegen_report"]
 
 _T = "thesis App. A"
@@ -115,6 +115,10 @@ def _equations_source(variant: str) -> str:
                             for s in "LR"])
     skel = sp.Matrix.vstack(eq.hips["L"], eq.hips["R"], eq.knee["L"], eq.knee["R"])
     args = [("q", eq.q), ("u", eq.u), ("p", psyms)]
+    # the accelerations as symbols: d(f - M a)/dq at a = u' is M du'/dq (the mass matrix's
+    # own derivative enters through M(q) a)
+    acc = [sp.Symbol(f"ud{k}", real=True) for k in eq.free]
+    residual = eq.forcing - M * sp.Matrix(acc)
     funcs = [
         GeneratedFunction("mass_forcing", args + [("w", eq.w)], [("M", M), ("f", eq.forcing)],
                           "Mass matrix and forcing f0 + B w of the dynamical equations."),
@@ -127,9 +131,20 @@ def _equations_source(variant: str) -> str:
                           "Kinetic and gravitational potential energy."),
         GeneratedFunction("skeleton", args, [("pts", skel)],
                           "Hip joints L, R and knees L, R (N components)."),
+        GeneratedFunction("mass_forcing_jac", args + [("w", eq.w), ("ud", acc)],
+                          [("Rq", residual.jacobian(eq.q)), ("Ru", eq.forcing.jacobian(eq.u)),
+                           ("B", eq.forcing.jacobian(eq.w))],
+                          "Derivatives of the residual f0 + B w - M ud: by q (at the given "
+                          "ud), by u, and by w (B)."),
+        GeneratedFunction("kinematics_jac", args, [("Kq", eq.qdot.jacobian(eq.q)),
+                                                   ("Ku", eq.qdot.jacobian(eq.u))],
+                          "Derivatives of q' = K(q) u by q and by u."),
+        GeneratedFunction("shank_frames_jac", args, [("Fq", fr.jacobian(eq.q)),
+                                                     ("Fu", fr.jacobian(eq.u))],
+                          "Derivatives of shank_frames' 36 outputs by q and by u."),
     ]
     free = eq.free
-    consts = {"VARIANT": variant, "FREE": free, "NQ": n}
+    consts = {"VARIANT": variant, "FREE": free, "NQ": n, "NW": len(eq.w)}
     for k in (1, 2, 3, 6, 7, 8, 9, 10):
         consts[f"IQ{k}"] = free.index(k) if k in free else -1
     for i, name in enumerate(names):
@@ -147,6 +162,12 @@ def _derivation_key(variant: str) -> str:
 _MODULES: dict = {}
 _TIMES: dict = {}
 
+#: Source files that determine the walker models besides this module: the derivation, the
+#: code generator and the kernel templates (cached studies include them in their keys).
+SOURCE_FILES = (Path(weq.__file__), Path(__file__).parents[1] / "mechanics" / "codegen.py",
+                Path(__file__).with_name("walker_kernels_template.py"),
+                Path(__file__).with_name("walker_jacobian_template.py"))
+
 
 def _modules(variant: str):
     """The generated equations and kernels of a variant (cached on disk and in memory)."""
@@ -155,13 +176,19 @@ def _modules(variant: str):
     eqs, t_gen, cached = load_cached_module(f"walker_{variant}_equations",
                                             _derivation_key(variant),
                                             lambda: _equations_source(variant))
-    template = (Path(__file__).with_name("walker_kernels_template.py")).read_text("utf-8")
+    here = Path(__file__).parent
+    template = (here / "walker_kernels_template.py").read_text("utf-8")
     source = template.replace("from __EQUATIONS__ import", f"from {eqs.__name__} import")
     kern, _, _ = load_cached_module(f"walker_{variant}_kernels", source + eqs.__name__,
                                     lambda: source)
+    template = (here / "walker_jacobian_template.py").read_text("utf-8")
+    source = (template.replace("from __EQUATIONS__ import", f"from {eqs.__name__} import")
+              .replace("from __WALKER_KERNELS__ import", f"from {kern.__name__} import"))
+    jac, _, _ = load_cached_module(f"walker_{variant}_jacobians",
+                                   source + eqs.__name__ + kern.__name__, lambda: source)
     _TIMES[variant] = CodegenTimes(derivation=t_gen, cached=cached)
-    _MODULES[variant] = (eqs, kern)
-    return eqs, kern
+    _MODULES[variant] = (eqs, kern, jac)
+    return eqs, kern, jac
 
 
 def codegen_report() -> dict:
@@ -361,7 +388,7 @@ def walker_from_parameters(variant: str, feet: dict, name: str, description: str
     m = len(feet["L"])
     if len(feet["R"]) != m or m < 1:
         raise ModelError("both feet need the same number (>= 1) of contact points")
-    eqs, kern = _modules(variant)
+    eqs, kern, jac = _modules(variant)
     params = list(PARAMETERS)
     for side in "LR":
         for j, pt in enumerate(feet[side]):
@@ -383,7 +410,8 @@ def walker_from_parameters(variant: str, feet: dict, name: str, description: str
     discrete.update({"knee_L": 0, "knee_R": 0})
     return WalkerSystem(
         name=name, states=states, parameters=params, events=_events(m), rhs=kern.rhs,
-        events_kernel=kern.events, reset=kern.reset, discrete=discrete,
+        jac=jac.jac, events_kernel=kern.events, event_grad=jac.event_grad, reset=kern.reset,
+        reset_jac=jac.reset_jac, discrete=discrete,
         description=description, variant=variant, points_per_foot=m, free=free, equations=eqs,
         kernels=kern)
 

@@ -40,9 +40,10 @@ EV_PER_KNEE = 4
 # ---- linear algebra and kinematics helpers (inlined into the kernels by numba) -----------
 
 @numba.njit(cache=True)
-def solve_spd(M, f, out):
-    """Solve M out = f for symmetric positive definite M (Cholesky, in place on M)."""
-    n = f.size
+def cholesky(M):
+    """Cholesky factor L of a symmetric positive definite M, in place in M's lower triangle
+    (the upper triangle is left as it was)."""
+    n = M.shape[0]
     for j in range(n):
         s = M[j, j]
         for k in range(j):
@@ -54,16 +55,29 @@ def solve_spd(M, f, out):
             for k in range(j):
                 s -= M[i, k] * M[j, k]
             M[i, j] = s / d
+
+
+@numba.njit(cache=True)
+def cholesky_solve(L, f, out):
+    """Solve L L^T out = f, with L from :func:`cholesky` (lower triangle of ``L``)."""
+    n = f.size
     for i in range(n):
         s = f[i]
         for k in range(i):
-            s -= M[i, k] * out[k]
-        out[i] = s / M[i, i]
+            s -= L[i, k] * out[k]
+        out[i] = s / L[i, i]
     for i in range(n - 1, -1, -1):
         s = out[i]
         for k in range(i + 1, n):
-            s -= M[k, i] * out[k]
-        out[i] = s / M[i, i]
+            s -= L[k, i] * out[k]
+        out[i] = s / L[i, i]
+
+
+@numba.njit(cache=True)
+def solve_spd(M, f, out):
+    """Solve M out = f for symmetric positive definite M (Cholesky, in place on M)."""
+    cholesky(M)
+    cholesky_solve(M, f, out)
 
 
 @numba.njit(cache=True)

@@ -26,6 +26,9 @@ __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxatio
            "soft_knee_grazing",
            "STUDIES", "compute_all"]
 
+#: the stored reference gaits (``data/gaits``) the studies start from
+GAITS = ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line")
+
 BRANCH_OPTIONS = dict(ds=0.3, ds_max=1.0, scale=0.01, progress=False)
 
 
@@ -226,7 +229,7 @@ def gait_classification() -> dict:
     lateral motion."""
     from ..gaits import gait_symmetry_error
     rows = []
-    for name in ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line"):
+    for name in GAITS:
         rec = load_gait(name)
         w = rec.walker()
         x = np.array(rec.x)
@@ -301,11 +304,19 @@ STUDIES = {
 
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments: its own code, the walker
-    models and the stored reference gaits."""
-    from .. import gaits, reference_gaits
+    models (with their derivation and kernel templates), the integrator core, the gait
+    helpers and the stored reference gaits the studies start from."""
+    from .. import gaits
+    from ..hybrid import core
     from ..models import walker as walker_module
-    return code_digest(fn, walker_module, gaits, reference_gaits,
-                       *sorted(gaits.DATA_DIR.glob("*.json")))
+    return code_digest(fn, walker_module, *walker_module.SOURCE_FILES, core, gaits,
+                       embed_2d_state, *gait_files())
+
+
+def gait_files() -> list:
+    """The stored reference gaits the chapter's studies start from (their files)."""
+    from ..gaits import DATA_DIR
+    return [DATA_DIR / f"{name}.json" for name in GAITS]
 
 
 def run(name: str) -> dict:

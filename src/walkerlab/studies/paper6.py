@@ -34,7 +34,7 @@ from ..control import discontinuity, inputs, simulation
 from ..control.discontinuity import FeedbackLaw, multiplier_distance, place_multipliers
 from ..control.simulation import measure_multipliers, returns_to_orbit, simulate_control
 from ..errors import ModelError
-from ..gait_control import foot_control_map, switch_audit
+from ..gait_control import foot_control_map, refined_control_map, switch_audit
 from ..gaits import load_gait, stride_map
 from ..hybrid import core
 from ..models import walker as walker_module
@@ -108,10 +108,7 @@ def controlled_gait(name: str, axis: str = "pitch") -> SimpleNamespace:
             x[half.free] = find_periodic_orbit(half, x[half.free]).z
     else:
         raise KeyError(f"unknown gait {name!r}: A, C, 3d, limping or symmetric")
-    fmap = stride_map(walker, reference=x)
-    orbit = find_periodic_orbit(fmap, x[fmap.free])
-    x[fmap.free] = orbit.z
-    cmap = foot_control_map(walker, x, axis=axis)
+    x, orbit, cmap = refined_control_map(walker, x, axis=axis)
     return SimpleNamespace(walker=walker, x=x, orbit=orbit, cmap=cmap, axis=axis,
                            lin=cmap.linearise(orbit.z), parameters=params)
 
@@ -269,7 +266,8 @@ def _inputs_digest(fn) -> str:
     gait-control modules, the walker models and stored gaits, the integrator core, and the
     paper-1 slope branches the 2D gaits start from."""
     return code_digest(sys.modules[__name__], discontinuity, inputs, simulation, gait_control,
-                       gaits, walker_module, core, *sorted(gaits.DATA_DIR.glob("*.json")),
+                       gaits, walker_module, *walker_module.SOURCE_FILES, core,
+                       *paper1.gait_files(),
                        paper1._inputs_digest(paper1.symmetric_branches), fn.__name__)
 
 

@@ -29,13 +29,12 @@ from functools import lru_cache
 import numpy as np
 
 from .. import gait_control, gaits
-from ..analysis.orbits import find_periodic_orbit
 from ..control import discontinuity, inputs, simulation
 from ..control.discontinuity import place_multipliers
 from ..control.simulation import simulate_control
 from ..errors import ModelError
-from ..gait_control import foot_control_map
-from ..gaits import load_gait, stride_map
+from ..gait_control import refined_control_map
+from ..gaits import load_gait
 from ..hybrid import core
 from ..hybrid.integrate import integrate
 from ..models import muscles as muscles_module
@@ -112,13 +111,7 @@ def controller():
     -------
     (ControlledMap, FeedbackLaw)
     """
-    gait = load_gait("2d_symmetric")
-    w = _walker("passive")
-    x = np.array(gait.x, dtype=float)
-    fmap = stride_map(w, reference=x)
-    orbit = find_periodic_orbit(fmap, x[fmap.free])
-    x[fmap.free] = orbit.z
-    cmap = foot_control_map(w, x)
+    _, orbit, cmap = refined_control_map(_walker("passive"), load_gait("2d_symmetric").x)
     law = place_multipliers(cmap.linearise(orbit.z), [CONTROL_TARGET], which="largest",
                             limit=paper6.LIMIT)
     return cmap, law
@@ -215,14 +208,12 @@ def _inputs_digest(fn) -> str:
     from pathlib import Path
 
     from ..gaits import DATA_DIR
-    from ..mechanics import walker_equations
     from ..models import walker as walker_module
     here = Path(msk_module.__file__).parent
     return code_digest(sys.modules[__name__], msk_module, muscles_module, walker_module,
-                       walker_equations, core, discontinuity, inputs, simulation, gait_control,
-                       gaits, paper6, here / "musculoskeletal_kernels_template.py",
-                       here / "walker_kernels_template.py", DATA_DIR / "2d_symmetric.json",
-                       fn.__name__)
+                       *walker_module.SOURCE_FILES, core, discontinuity, inputs, simulation,
+                       gait_control, gaits, paper6, here / "musculoskeletal_kernels_template.py",
+                       DATA_DIR / "2d_symmetric.json", fn.__name__)
 
 
 def run(name: str) -> dict:

@@ -1,0 +1,308 @@
+"""Analytic derivative kernels of the walker family (a template).
+
+Not imported from the package: :mod:`walkerlab.models.walker` fills in the imports
+``__EQUATIONS__`` (a variant's generated equations, which include the symbolic derivatives
+``kinematics_jac``, ``shank_frames_jac`` and ``mass_forcing_jac``) and ``__WALKER_KERNELS__``
+(the variant's hybrid kernels, ``walker_kernels_template.py``), and numba compiles and caches
+the result per variant.
+
+The kernels differentiate exactly what the kernels of ``walker_kernels_template.py`` compute:
+
+- ``jac``: ∂f/∂x of the vector field. With ``M(q) u' = f(q, u, w)`` and the loads
+  ``w(q, u, anchors)`` (ground springs, knee stops, hip dampers),
+  ``M ∂u'/∂x = ∂(f − M a)/∂q|_{a=u'} ∂q/∂x + ∂f/∂u ∂u/∂x + B ∂w/∂x`` — the symbolic parts
+  come from the generated equations, the chain rule through the force laws is written out
+  here (the laws are linear in the foot points' positions and velocities, which are linear in
+  the shank frames);
+- ``event_grad``: ∂h_i/∂x of every event function (foot-point heights and height rates, knee
+  angles and rates, the section and fall events);
+- ``reset_jac``: ∂g_i/∂x of the jumps (only touchdown moves the state: it writes the anchor
+  of the landing point).
+
+The derivatives by parameters (``rhs_p``, ``event_grad_p``, ``reset_jac_p``) are left to the
+integrator's central differences.
+"""
+
+import numba
+import numpy as np
+
+from walkerlab.hybrid import kernels as K
+from walkerlab.hybrid._nrt import borrowed, keep_alive
+from __EQUATIONS__ import (FOOT0, IQ1, IQ2, IQ3, IQ6, IQ7, IQ8, IQ9, IQ10, NQ, NW,  # noqa
+                           P_C_GROUND, P_C_GROUND_REBOUND, P_C_GROUND_T, P_C_HIP, P_C_KNEE,
+                           P_C_KNEE_REBOUND, P_K_GROUND, P_K_GROUND_T, P_K_KNEE,
+                           kinematics, kinematics_jac, mass_forcing, mass_forcing_jac,
+                           shank_frames, shank_frames_jac)
+from __WALKER_KERNELS__ import (EV_PER_KNEE, EV_PER_POINT, cholesky, cholesky_solve,  # noqa
+                                contact_force, inputs, point_state)
+
+NZ = 2 * NQ          # columns of the derivatives of q', the shank frames and the foot points
+
+
+@numba.njit(cache=True)
+def frame_derivatives(q, u, p, dqd, dfr, work):
+    """∂q'/∂(q, u) into ``dqd`` (NQ × NZ) and ∂(shank frames)/∂(q, u) into ``dfr`` (36 × NZ);
+    ``work`` holds 2 NQ² + 72 NQ floats."""
+    Kq = borrowed(work[:NQ * NQ].reshape((NQ, NQ)))
+    Ku = borrowed(work[NQ * NQ:2 * NQ * NQ].reshape((NQ, NQ)))
+    Fq = borrowed(work[2 * NQ * NQ:2 * NQ * NQ + 36 * NQ].reshape((36, NQ)))
+    Fu = borrowed(work[2 * NQ * NQ + 36 * NQ:2 * NQ * NQ + 72 * NQ].reshape((36, NQ)))
+    kinematics_jac(q, u, p, Kq, Ku)
+    shank_frames_jac(q, u, p, Fq, Fu)
+    for i in range(NQ):
+        for j in range(NQ):
+            dqd[i, j] = Kq[i, j]
+            dqd[i, NQ + j] = Ku[i, j]
+    for i in range(36):
+        for j in range(NQ):
+            dfr[i, j] = Fq[i, j]
+            dfr[i, NQ + j] = Fu[i, j]
+
+
+@numba.njit(cache=True)
+def point_derivatives(fr, dfr, side, p, k, rc, drc, dpos, dvel):
+    """∂(knee-relative offset, position, velocity)/∂(q, u) of foot point k (3 × NZ each),
+    given its offset ``rc`` from :func:`point_state`."""
+    b = 18 * side
+    c0 = p[FOOT0 + 3 * k]
+    c1 = p[FOOT0 + 3 * k + 1]
+    c2 = p[FOOT0 + 3 * k + 2]
+    for i in range(3):
+        for j in range(NZ):
+            d = dfr[b + 3 + 3 * i, j] * c0 + dfr[b + 4 + 3 * i, j] * c1 + dfr[b + 5 + 3 * i, j] * c2
+            drc[i, j] = d
+            dpos[i, j] = dfr[b + i, j] + d
+    w0, w1, w2 = fr[b + 15], fr[b + 16], fr[b + 17]
+    for j in range(NZ):
+        d0, d1, d2 = dfr[b + 15, j], dfr[b + 16, j], dfr[b + 17, j]
+        dvel[0, j] = (dfr[b + 12, j] + d1 * rc[2] + w1 * drc[2, j]
+                      - d2 * rc[1] - w2 * drc[1, j])
+        dvel[1, j] = (dfr[b + 13, j] + d2 * rc[0] + w2 * drc[0, j]
+                      - d0 * rc[2] - w0 * drc[2, j])
+        dvel[2, j] = (dfr[b + 14, j] + d0 * rc[1] + w0 * drc[1, j]
+                      - d1 * rc[0] - w1 * drc[0, j])
+
+
+@numba.njit(cache=True)
+def input_derivatives(x, s, p, dqd, fr, dfr, dw, work):
+    """∂w/∂x of the load inputs of ``inputs`` (NW × n, zeroed here); ``work`` holds
+    12 + 9 NZ floats."""
+    n = x.size
+    m = (n - 2 * NQ) // 4
+    q1 = x[IQ1]
+    q2 = x[IQ2] if IQ2 >= 0 else 0.0
+    pos = borrowed(work[0:3])
+    vel = borrowed(work[3:6])
+    rc = borrowed(work[6:9])
+    F = borrowed(work[9:12])
+    drc = borrowed(work[12:12 + 3 * NZ].reshape((3, NZ)))
+    dpos = borrowed(work[12 + 3 * NZ:12 + 6 * NZ].reshape((3, NZ)))
+    dvel = borrowed(work[12 + 6 * NZ:12 + 9 * NZ].reshape((3, NZ)))
+    dw[:, :] = 0.0
+    for side in range(2):
+        b = 6 * side
+        for j in range(m):
+            k = side * m + j
+            mode = s[k]
+            if mode == 0:
+                continue
+            point_state(fr, side, p, k, pos, vel, rc)
+            contact_force(x, s, p, q1, q2, k, m, pos, vel, F)
+            point_derivatives(fr, dfr, side, p, k, rc, drc, dpos, dvel)
+            kt = p[P_K_GROUND_T] / m
+            ct = p[P_C_GROUND_T] / m
+            kn = p[P_K_GROUND] / m
+            cn = (p[P_C_GROUND] if mode == 1 else p[P_C_GROUND_REBOUND]) / m
+            for c in range(NZ):
+                dF0 = -kt * dpos[0, c] - ct * dvel[0, c]
+                dF1 = -kt * dpos[1, c] - ct * dvel[1, c]
+                dF2 = -kn * dpos[2, c] - cn * dvel[2, c]
+                if c == IQ1:
+                    dF0 += kt
+                if c == IQ2:
+                    dF1 += kt
+                dw[b, c] += dF0
+                dw[b + 1, c] += dF1
+                dw[b + 2, c] += dF2
+                dw[b + 3, c] += drc[1, c] * F[2] + rc[1] * dF2 - drc[2, c] * F[1] - rc[2] * dF1
+                dw[b + 4, c] += drc[2, c] * F[0] + rc[2] * dF0 - drc[0, c] * F[2] - rc[0] * dF2
+                dw[b + 5, c] += drc[0, c] * F[1] + rc[0] * dF1 - drc[1, c] * F[0] - rc[1] * dF0
+            ca = 2 * NQ + 2 * k                      # the anchor's columns: F0 += kt ax
+            dw[b, ca] += kt
+            dw[b + 1, ca + 1] += kt
+            dw[b + 4, ca] += rc[2] * kt
+            dw[b + 5, ca] -= rc[1] * kt
+            dw[b + 3, ca + 1] -= rc[2] * kt
+            dw[b + 5, ca + 1] += rc[0] * kt
+    npt = 2 * m
+    for side in range(2):
+        mode = s[npt + side]
+        if mode == 0:
+            continue
+        ia = IQ8 if side == 0 else IQ10
+        c = p[P_C_KNEE] if mode == 1 else p[P_C_KNEE_REBOUND]
+        for col in range(NZ):
+            dw[12 + side, col] += c * dqd[ia, col]
+        dw[12 + side, ia] += p[P_K_KNEE]
+    for col in range(NZ):
+        dw[14, col] = p[P_C_HIP] * (dqd[IQ7, col] - dqd[IQ6, col])
+        dw[15, col] = p[P_C_HIP] * (dqd[IQ9, col] - dqd[IQ6, col])
+
+
+# work space of the jacobian kernel, in floats
+_FRAME_WORK = 2 * NQ * NQ + 72 * NQ
+_POINT_WORK = 12 + 9 * NZ
+
+
+@K.jac_kernel
+def jac(x, s, p, J):
+    n = x.size
+    size = (3 * NQ + 36 + NW + 12 + NQ * NZ + 36 * NZ + NQ * NQ + 3 * NQ * NQ + NQ * NW
+            + NW * n + NQ * n + _FRAME_WORK + _POINT_WORK)
+    buf = np.empty(size)
+    o = 0
+    qd = borrowed(buf[o:o + NQ]); o += NQ
+    fr = borrowed(buf[o:o + 36]); o += 36
+    w = borrowed(buf[o:o + NW]); o += NW
+    scratch = borrowed(buf[o:o + 12]); o += 12
+    f = borrowed(buf[o:o + NQ]); o += NQ
+    ud = borrowed(buf[o:o + NQ]); o += NQ
+    dqd = borrowed(buf[o:o + NQ * NZ].reshape((NQ, NZ))); o += NQ * NZ
+    dfr = borrowed(buf[o:o + 36 * NZ].reshape((36, NZ))); o += 36 * NZ
+    M = borrowed(buf[o:o + NQ * NQ].reshape((NQ, NQ))); o += NQ * NQ
+    Rq = borrowed(buf[o:o + NQ * NQ].reshape((NQ, NQ))); o += NQ * NQ
+    Ru = borrowed(buf[o:o + NQ * NQ].reshape((NQ, NQ))); o += NQ * NQ
+    B = borrowed(buf[o:o + NQ * NW].reshape((NQ, NW))); o += NQ * NW
+    dw = borrowed(buf[o:o + NW * n].reshape((NW, n))); o += NW * n
+    D = borrowed(buf[o:o + NQ * n].reshape((NQ, n))); o += NQ * n
+    col = borrowed(buf[o:o + NQ]); o += NQ
+    frame_work = borrowed(buf[o:o + _FRAME_WORK]); o += _FRAME_WORK
+    point_work = borrowed(buf[o:o + _POINT_WORK])
+    q = borrowed(x[:NQ])
+    u = borrowed(x[NQ:2 * NQ])
+    kinematics(q, u, p, qd)
+    shank_frames(q, u, p, fr)
+    frame_derivatives(q, u, p, dqd, dfr, frame_work)
+    inputs(x, s, p, qd, fr, w, scratch)
+    mass_forcing(q, u, p, w, M, f)
+    cholesky(M)
+    cholesky_solve(M, f, ud)
+    mass_forcing_jac(q, u, p, w, ud, Rq, Ru, B)
+    input_derivatives(x, s, p, dqd, fr, dfr, dw, point_work)
+    for i in range(NQ):
+        for c in range(n):
+            acc = 0.0
+            for l in range(NW):
+                acc += B[i, l] * dw[l, c]
+            D[i, c] = acc
+        for c in range(NQ):
+            D[i, c] += Rq[i, c]
+            D[i, NQ + c] += Ru[i, c]
+    J[:, :] = 0.0
+    for c in range(n):
+        for i in range(NQ):
+            f[i] = D[i, c]
+        cholesky_solve(M, f, col)
+        for i in range(NQ):
+            J[NQ + i, c] = col[i]
+    for i in range(NQ):
+        for c in range(NZ):
+            J[i, c] = dqd[i, c]
+    for r in range(2 * NQ, n, 2):
+        for c in range(NZ):
+            J[r, c] = -dqd[IQ1, c]
+            J[r + 1, c] = -dqd[IQ2, c] if IQ2 >= 0 else 0.0
+    keep_alive(buf)
+
+
+@numba.njit(cache=True)
+def point_height_derivatives(x, p, k, dpos, dvel, work):
+    """∂position and ∂velocity of foot point k by (q, u), 3 × NZ each (``work``: NQ + 36 +
+    36 NZ + NQ NZ + 9 + 3 NZ + _FRAME_WORK floats)."""
+    m = (x.size - 2 * NQ) // 4
+    o = 0
+    qd = borrowed(work[o:o + NQ]); o += NQ
+    fr = borrowed(work[o:o + 36]); o += 36
+    dfr = borrowed(work[o:o + 36 * NZ].reshape((36, NZ))); o += 36 * NZ
+    dqd = borrowed(work[o:o + NQ * NZ].reshape((NQ, NZ))); o += NQ * NZ
+    pos = borrowed(work[o:o + 3]); o += 3
+    vel = borrowed(work[o:o + 3]); o += 3
+    rc = borrowed(work[o:o + 3]); o += 3
+    drc = borrowed(work[o:o + 3 * NZ].reshape((3, NZ))); o += 3 * NZ
+    frame_work = borrowed(work[o:o + _FRAME_WORK])
+    q = borrowed(x[:NQ])
+    u = borrowed(x[NQ:2 * NQ])
+    shank_frames(q, u, p, fr)
+    frame_derivatives(q, u, p, dqd, dfr, frame_work)
+    side = k // m
+    point_state(fr, side, p, k, pos, vel, rc)
+    point_derivatives(fr, dfr, side, p, k, rc, drc, dpos, dvel)
+
+
+_HEIGHT_WORK = NQ + 36 + 36 * NZ + NQ * NZ + 9 + 3 * NZ + _FRAME_WORK
+
+
+@K.event_grad_kernel
+def event_grad(i, x, s, p, g):
+    g[:] = 0.0
+    m = (x.size - 2 * NQ) // 4
+    npt = 2 * m
+    if i < EV_PER_POINT * npt:
+        buf = np.empty(6 * NZ + _HEIGHT_WORK)
+        dpos = borrowed(buf[:3 * NZ].reshape((3, NZ)))
+        dvel = borrowed(buf[3 * NZ:6 * NZ].reshape((3, NZ)))
+        point_height_derivatives(x, p, i // EV_PER_POINT, dpos, dvel, borrowed(buf[6 * NZ:]))
+        kind = i % EV_PER_POINT
+        for c in range(NZ):            # touchdown, liftoff: height; rebound, recompress: rate
+            g[c] = dpos[2, c] if kind == 0 or kind == 3 else dvel[2, c]
+        keep_alive(buf)
+        return
+    j = i - EV_PER_POINT * npt
+    if j < 2 * EV_PER_KNEE:
+        ia = IQ8 if j < EV_PER_KNEE else IQ10
+        kind = j % EV_PER_KNEE
+        if kind == 0 or kind == 3:     # lock, release: the knee angle
+            g[ia] = 1.0
+        else:                          # rebound, recompress: its rate q'
+            Kq = np.empty((NQ, NQ))
+            Ku = np.empty((NQ, NQ))
+            kinematics_jac(x[:NQ], x[NQ:2 * NQ], p, Kq, Ku)
+            for c in range(NQ):
+                g[c] = Kq[ia, c]
+                g[NQ + c] = Ku[ia, c]
+        return
+    e = j - 2 * EV_PER_KNEE
+    if e == 0:                         # left_swing: q9 - q7 - offset
+        g[IQ9] = 1.0
+        g[IQ7] = -1.0
+    elif e == 1:                       # right_swing
+        g[IQ7] = 1.0
+        g[IQ9] = -1.0
+    else:                              # fall: q3 - fall_height
+        g[IQ3] = 1.0
+
+
+@K.reset_jac_kernel
+def reset_jac(i, x, s, p, G):
+    n = x.size
+    G[:, :] = 0.0
+    for r in range(n):
+        G[r, r] = 1.0
+    m = (n - 2 * NQ) // 4
+    if i >= EV_PER_POINT * 2 * m or i % EV_PER_POINT != 0:
+        return                         # only touchdown moves the state
+    k = i // EV_PER_POINT
+    buf = np.empty(6 * NZ + _HEIGHT_WORK)
+    dpos = borrowed(buf[:3 * NZ].reshape((3, NZ)))
+    dvel = borrowed(buf[3 * NZ:6 * NZ].reshape((3, NZ)))
+    point_height_derivatives(x, p, k, dpos, dvel, borrowed(buf[6 * NZ:]))
+    r = 2 * NQ + 2 * k                 # the anchor: position of the point minus (q1, q2)
+    G[r, r] = 0.0
+    G[r + 1, r + 1] = 0.0
+    for c in range(NZ):
+        G[r, c] = dpos[0, c]
+        G[r + 1, c] = dpos[1, c]
+    G[r, IQ1] -= 1.0
+    if IQ2 >= 0:
+        G[r + 1, IQ2] -= 1.0
+    keep_alive(buf)
