@@ -667,9 +667,13 @@ def _kernel_loop(kernel, X, S, p, out, count):
 
 @nb.njit(nb.int64(*(core.integrate_core.signatures[0][:10])), cache=True)
 def _kernel_arguments(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p, caps):
-    """Does nothing with the integrator's ten kernel arguments: calling it from Python costs
-    what converting the kernels to function values costs in every ``integrate`` call."""
+    """Does nothing with the integrator's ten kernel arguments: calling its machine code from
+    Python (as ``integrate`` calls the integrator's, past numba's dispatch) costs what
+    converting the kernels to function values costs in every ``integrate`` call."""
     return caps[0]
+
+
+_KERNEL_ARGUMENTS_ENTRY = _kernel_arguments.overloads[_kernel_arguments.signatures[0]].entry_point
 
 
 @nb.njit(nb.float64(nb.int64, nb.int64), cache=True)
@@ -726,8 +730,9 @@ def cost_probes(case: Case, cref: CReference, kernel_calls: int = 200_000,
     of walkerlab's step record of the case, in turn.
     ``call_*``: a run over 1 µs from the case's start (one step): the fixed cost of a call
     through ``walkerlab.integrate`` and through the ctypes wrapper. ``kernel_arguments``:
-    calling from Python a compiled function that takes the integrator's ten kernel arguments
-    and does nothing (numba converts each kernel to a function value in every call).
+    calling from Python the machine code of a function that takes the integrator's ten kernel
+    arguments and does nothing (numba converts each kernel to a function value in every
+    call).
     ``allocation``: one array allocation and release in compiled code (the walker kernels
     allocate their work arrays in every call).
     """
@@ -753,7 +758,8 @@ def cost_probes(case: Case, cref: CReference, kernel_calls: int = 200_000,
         "events_c": (lambda: c_loop(1, len(X), X, S, p, ev_out, kernel_calls), kernel_calls),
         "call_walkerlab": (_calls(one_step.walkerlab, run_calls), run_calls),
         "call_c": (_calls(lambda: one_step.c(cref), run_calls), run_calls),
-        "kernel_arguments": (_calls(lambda: _kernel_arguments(*kargs), run_calls), run_calls),
+        "kernel_arguments": (_calls(lambda: _KERNEL_ARGUMENTS_ENTRY(*kargs), run_calls),
+                             run_calls),
         "allocation": (lambda: _allocations(allocations, 36), allocations),
     }
 
