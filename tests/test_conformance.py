@@ -99,3 +99,12 @@ def test_a_wrong_kernel_fails_the_check():
     x = wl.integrate(system, [0.2, -0.2, 0.4, -0.016], 1.0).x
     with pytest.raises(ConformanceError, match="reset_jac"):
         check_kernels(broken, x).assert_ok()
+
+
+def test_the_monodromy_check_differences_with_the_callers_step():
+    # F(z) = z^3 / 3 + a z at z = 1: the central difference at step h is 1 + a + h^2 / 3
+    cubic = wl.DiscreteMap(lambda z, p: z ** 3 / 3 + p[0] * z, 1, {"a": 0.5},
+                           jacobian=lambda z, p: np.diag(z ** 2 + p[0]))
+    coarse = check_monodromy(cubic, [1.0], rtol=1e-3, fd_step=0.03)
+    assert coarse.errors["monodromy"] == pytest.approx(0.03 ** 2 / 3 / 1.5003, rel=1e-6)
+    assert check_monodromy(cubic, [1.0], fd_step=1e-4).errors["monodromy"] < 1e-8

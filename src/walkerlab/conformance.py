@@ -23,7 +23,7 @@ import numpy as np
 from .analysis.maps import Map
 from .errors import WalkerlabError
 from .hybrid.system import HybridSystem
-from .numerics import central_difference
+from .numerics import FD_REL, central_difference
 
 __all__ = ["ConformanceReport", "check_kernels", "check_monodromy"]
 
@@ -142,7 +142,7 @@ def _flow_leaves_map(fmap, extra, fdir) -> bool:
 
 
 def check_monodromy(fmap: Map, z, p=None, *, params=(), rtol: float = 1e-6,
-                    trivial_tol: float = 1e-7) -> ConformanceReport:
+                    trivial_tol: float = 1e-7, fd_step: float = FD_REL) -> ConformanceReport:
     """Compare the saltation-based Jacobian of a return map with finite differences.
 
     Parameters
@@ -158,6 +158,10 @@ def check_monodromy(fmap: Map, z, p=None, *, params=(), rtol: float = 1e-6,
     rtol : float
     trivial_tol : float
         Allowed distance of the full monodromy's flow multiplier from 1.
+    fd_step : float
+        Relative step of the central differences (default :data:`~walkerlab.numerics.FD_REL`).
+        Their truncation error grows with the map's third derivatives: a map through stiff
+        contacts wants a smaller step (with tight integrator tolerances).
 
     Returns
     -------
@@ -168,7 +172,7 @@ def check_monodromy(fmap: Map, z, p=None, *, params=(), rtol: float = 1e-6,
         coordinates that the map leaves out.
     """
     ana = fmap.evaluate(z, p, jacobian=True, params=params)
-    fd = fmap.evaluate(z, p, jacobian=True, params=params, method="fd")
+    fd = fmap.evaluate(z, p, jacobian=True, params=params, method="fd", fd_step=fd_step)
     rep = ConformanceReport(rtol=rtol)
     rep.errors["monodromy"] = _rel(ana.jacobian, fd.jacobian)
     if params:

@@ -16,7 +16,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from ..errors import ModelError
-from ..numerics import central_difference
+from ..numerics import FD_REL, central_difference
 
 __all__ = ["MapEvaluation", "Map", "DiscreteMap"]
 
@@ -95,7 +95,7 @@ class Map(abc.ABC):
                              f"{', '.join(self.parameter_names)}") from None
 
     def evaluate(self, z, p=None, *, jacobian: bool = False, params: Sequence[str] = (),
-                 method: str = "analytic") -> MapEvaluation:
+                 method: str = "analytic", fd_step: float = FD_REL) -> MapEvaluation:
         """Evaluate the map, optionally with ∂F/∂z and ∂F/∂p.
 
         Parameters
@@ -109,6 +109,10 @@ class Map(abc.ABC):
         method : {"analytic", "fd"}
             ``"analytic"``: the map's own derivatives (for a Poincaré map: variational
             equations with saltation matrices); ``"fd"``: central differences of the map.
+        fd_step : float
+            Relative step of the central differences (``method="fd"``; see
+            :func:`~walkerlab.numerics.central_difference`): smaller for a strongly curved
+            map evaluated to a tight tolerance.
         """
         z = np.array(z, dtype=np.float64).ravel()
         if z.size != self.dim:
@@ -120,21 +124,22 @@ class Map(abc.ABC):
         if method != "fd":
             raise ModelError(f"method must be 'analytic' or 'fd', got {method!r}")
         base = self._evaluate(z, pv, False, ())
-        return MapEvaluation(z, base.image, self._fd_jacobian(z, pv) if jacobian else None,
-                             self._fd_param_jacobian(z, pv, params) if params else None,
+        return MapEvaluation(z, base.image,
+                             self._fd_jacobian(z, pv, fd_step) if jacobian else None,
+                             self._fd_param_jacobian(z, pv, params, fd_step) if params else None,
                              pv, base.extra)
 
-    def _fd_jacobian(self, z, p) -> np.ndarray:
-        return central_difference(lambda v: self._evaluate(v, p, False, ()).image, z)
+    def _fd_jacobian(self, z, p, rel: float = FD_REL) -> np.ndarray:
+        return central_difference(lambda v: self._evaluate(v, p, False, ()).image, z, rel=rel)
 
-    def _fd_param_jacobian(self, z, p, params) -> np.ndarray:
+    def _fd_param_jacobian(self, z, p, params, rel: float = FD_REL) -> np.ndarray:
         idx = [self.parameter_index(q) for q in params]
 
         def image_at(values):
             pw = p.copy()
             pw[idx] = values
             return self._evaluate(z, pw, False, ()).image
-        return central_difference(image_at, p[idx])
+        return central_difference(image_at, p[idx], rel=rel)
 
     def __call__(self, z, p=None) -> np.ndarray:
         """F(z, p)."""
