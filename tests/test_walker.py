@@ -16,6 +16,10 @@ from walkerlab.reference_gaits import designed_touchdown_state, embed_2d_state, 
 CONSERVATIVE = dict(c_hip=0.0, c_knee=0.0, c_knee_rebound=0.0, c_ground=0.0, c_ground_t=0.0,
                     k_ground_t=0.0)
 
+#: every stored reference gait (data/gaits)
+REFERENCE_GAITS = ["2d_symmetric", "2d_limping", "planar_symmetric", "extended2d_symmetric",
+                   "3d_toe_line"]
+
 
 @pytest.fixture(scope="module")
 def w2():
@@ -103,8 +107,7 @@ def test_symmetric_gait_from_the_designed_state_matches_the_independent_probe():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["2d_symmetric", "2d_limping", "extended2d_symmetric",
-                                  "3d_toe_line"])
+@pytest.mark.parametrize("name", REFERENCE_GAITS)
 def test_stored_reference_gaits_are_refound(name):
     rec = load_gait(name)
     orbit = rec.refind()
@@ -116,7 +119,7 @@ def test_stored_reference_gaits_are_refound(name):
 
 
 def test_stored_gait_records_are_complete():
-    for name in ["2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line"]:
+    for name in REFERENCE_GAITS:
         rec = load_gait(name)
         assert isinstance(rec, GaitRecord) and rec.notes
         w = rec.walker()

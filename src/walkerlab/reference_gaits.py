@@ -16,6 +16,11 @@ Procedures
 * ``2d_limping``: the 2D walker with a softer knee (800 N·m/rad) at slope 0.048, where the
   symmetric gait is unstable and the limping gait stable: from the symmetric gait with a
   small asymmetric perturbation, settled for 60 strides, refined on the stride map.
+* ``planar_symmetric``: the planar walker (foot half-width 0.5 m, heading 0) on the 2D gait,
+  which it contains: the 2D state embedded, refined on its half map. Its heading is the held
+  parameter ``heading``, not a coordinate, so its map has no heading multiplier (the one
+  near −1 of the extended 2D walker's half map, paper 2); its extra multipliers are the
+  lateral ones, near 0.
 * ``extended2d_symmetric``: the extended 2D walker (foot half-width 0.2 m) on the 2D gait,
   which it contains: the 2D state embedded (lateral coordinates zero), refined on its half
   map; its extra multipliers are the lateral and heading modes.
@@ -31,13 +36,13 @@ import sys
 
 import numpy as np
 
-from .analysis.continuation import continuation
-from .analysis.orbits import find_periodic_orbit
+from .analysis.continuation import Branch, continuation
+from .analysis.orbits import PeriodicOrbit, find_periodic_orbit
 from .gaits import GaitRecord, save_gait, settle, stride_map
-from .models.walker import extended_2d_walker, walker_2d, walker_3d
+from .models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
 
 __all__ = ["designed_touchdown_state", "embed_2d_state", "symmetric_2d", "limping_2d",
-           "extended2d_symmetric", "toe_line_3d", "compute_all"]
+           "planar_symmetric", "extended2d_symmetric", "toe_line_3d", "compute_all"]
 
 # the probe's left-touchdown state of its symmetric gait at slope 0.06 (gait_probe.md), in its
 # own convention: angles positive forward, knee flexion positive, x down-slope, z normal
@@ -95,14 +100,73 @@ def limping_2d(gamma: float = 0.048, k_knee: float = 800.0) -> GaitRecord:
                                  "Newton on the stride map")
 
 
+def _embedded_2d_gait(walker, gait_2d: GaitRecord) -> PeriodicOrbit:
+    """Newton on the half map of ``walker`` from the 2D gait ``gait_2d`` embedded in it
+    (:func:`embed_2d_state`)."""
+    x = embed_2d_state(walker_2d(), np.array(gait_2d.x), walker)
+    half = stride_map(walker, symmetric=True, reference=x)
+    return find_periodic_orbit(half, x[half.free])
+
+
+def _continue_in_hip_width(orbit: PeriodicOrbit, hip_half_width: float, make_walker,
+                           progress) -> tuple[PeriodicOrbit, Branch]:
+    """Continue a symmetric gait of a zero-hip-width walker in the hip half-width, then
+    refine the branch point nearest to the target by Newton on the target walker's half map.
+
+    Parameters
+    ----------
+    orbit : PeriodicOrbit
+        The gait, a fixed point of a half map (:func:`~walkerlab.gaits.stride_map`).
+    hip_half_width : float
+        Target hip half-width (m).
+    make_walker : callable
+        ``make_walker(hip_half_width)``: the walker at a given hip half-width.
+    progress : bool
+        Print the continuation's progress.
+
+    Returns
+    -------
+    (PeriodicOrbit, Branch)
+        The gait at the target and the branch that led there.
+    """
+    half = orbit.map
+    branch = continuation(half, orbit, "hip_half_width", ds=0.005, ds_max=0.02,
+                          bounds=(-1e-9, hip_half_width + 0.002), progress=progress,
+                          max_points=40, detect=(), locate=False)
+    k = int(np.argmin(np.abs(branch.parameter_values - hip_half_width)))
+    target = stride_map(make_walker(hip_half_width), symmetric=True,
+                        reference=half.full_state(branch.points[k].z))
+    return find_periodic_orbit(target, branch.points[k].z), branch
+
+
+def planar_symmetric(foot_half_width: float = 0.5) -> GaitRecord:
+    """The planar walker on the 2D gait, which it contains (heading 0).
+
+    Parameters
+    ----------
+    foot_half_width : float
+        Half the distance between a foot's two contact points (m).
+
+    Notes
+    -----
+    The planar walker holds its heading at the parameter ``heading``: the heading is not a
+    coordinate of its map, which therefore has no heading multiplier (the extended 2D
+    walker's half map has one near −1, which tends to −1 as the feet widen: paper 2). Its
+    multipliers are the 2D gait's and lateral ones near 0.
+    """
+    walker = planar_walker(foot_half_width=foot_half_width)
+    orbit = _embedded_2d_gait(walker, symmetric_2d())
+    return GaitRecord.from_orbit("planar_symmetric", "planar_walker",
+                                 {"foot_half_width": foot_half_width}, {}, orbit,
+                                 "2D gait embedded (lateral coordinates zero, heading 0), "
+                                 "Newton on the half map; the heading is a held parameter, "
+                                 "so the map has no heading multiplier")
+
+
 def extended2d_symmetric(foot_half_width: float = 0.2) -> GaitRecord:
     """The extended 2D walker on the 2D gait."""
-    w2 = walker_2d()
-    rec2 = symmetric_2d()
-    w3 = extended_2d_walker(foot_half_width=foot_half_width)
-    x3 = embed_2d_state(w2, np.array(rec2.x), w3)
-    half = stride_map(w3, symmetric=True, reference=x3)
-    orbit = find_periodic_orbit(half, x3[half.free])
+    walker = extended_2d_walker(foot_half_width=foot_half_width)
+    orbit = _embedded_2d_gait(walker, symmetric_2d())
     return GaitRecord.from_orbit("extended2d_symmetric", "extended_2d_walker",
                                  {"foot_half_width": foot_half_width}, {}, orbit,
                                  "2D gait embedded (lateral coordinates zero), Newton on the "
@@ -116,15 +180,9 @@ def toe_line_3d(hip_half_width: float = 0.05, foot_half_width: float = 0.2,
     w = walker_3d(hip_half_width=0.0, foot_half_width=foot_half_width)
     half = stride_map(w, symmetric=True, reference=np.array(start.x))
     orbit = find_periodic_orbit(half, np.array(start.x)[half.free])
-    branch = continuation(half, orbit, "hip_half_width", ds=0.005, ds_max=0.02,
-                          bounds=(-1e-9, hip_half_width + 0.002), progress=progress,
-                          max_points=40, detect=(), locate=False)
-    lam = branch.parameter_values
-    k = int(np.argmin(np.abs(lam - hip_half_width)))
-    w_target = walker_3d(hip_half_width=hip_half_width, foot_half_width=foot_half_width)
-    target = stride_map(w_target, symmetric=True,
-                        reference=half.full_state(branch.points[k].z))
-    orbit = find_periodic_orbit(target, branch.points[k].z)
+    orbit, branch = _continue_in_hip_width(
+        orbit, hip_half_width,
+        lambda hip: walker_3d(hip_half_width=hip, foot_half_width=foot_half_width), progress)
     return GaitRecord.from_orbit("3d_toe_line", "walker_3d",
                                  {"hip_half_width": hip_half_width,
                                   "foot_half_width": foot_half_width}, {}, orbit,
@@ -135,7 +193,8 @@ def toe_line_3d(hip_half_width: float = 0.05, foot_half_width: float = 0.2,
 def compute_all(folder=None) -> list:
     """Recompute every reference gait and write it to ``folder`` (default ``data/gaits``)."""
     paths = []
-    for make in (symmetric_2d, limping_2d, extended2d_symmetric, toe_line_3d):
+    for make in (symmetric_2d, limping_2d, planar_symmetric, extended2d_symmetric,
+                 toe_line_3d):
         record = make()
         paths.append(save_gait(record, folder))
         print(f"{record.name}: period {record.period:.6f} s, |mu|max "
