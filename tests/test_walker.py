@@ -11,14 +11,15 @@ from walkerlab.gaits import GaitRecord, load_gait, stride_map
 from walkerlab.mechanics.walker_lagrange import compare_with_kane
 from walkerlab.models.walker import (extended_2d_walker, walker_2d, walker_3d,
                                      walker_from_parameters)
-from walkerlab.reference_gaits import designed_touchdown_state, embed_2d_state, symmetric_2d
+from walkerlab.reference_gaits import (designed_touchdown_state, embed_2d_state, heel_contacts,
+                                       symmetric_2d)
 
 CONSERVATIVE = dict(c_hip=0.0, c_knee=0.0, c_knee_rebound=0.0, c_ground=0.0, c_ground_t=0.0,
                     k_ground_t=0.0)
 
 #: every stored reference gait (data/gaits)
 REFERENCE_GAITS = ["2d_symmetric", "2d_limping", "planar_symmetric", "extended2d_symmetric",
-                   "3d_toe_line"]
+                   "3d_toe_line", "3d_heels"]
 
 
 @pytest.fixture(scope="module")
@@ -134,6 +135,16 @@ def test_limping_gait_is_asymmetric_and_symmetric_gait_is_not(w2):
     full = stride_map(w2, reference=np.array(sym.x))
     orbit = wl.find_periodic_orbit(full, np.array(sym.x)[full.free])
     assert gait_symmetry_error(w2, orbit.x, orbit.trajectory) < 1e-7
+
+
+def test_the_heels_strike_the_ground_on_the_heel_gait():
+    rec = load_gait("3d_heels")
+    half = rec.map()
+    traj = half.evaluate(np.array(rec.x)[half.free]).extra["trajectory"]
+    contacts = heel_contacts(traj)
+    # both heels of the landing (left) foot touch down in the half stride
+    assert {"touchdown_L2", "touchdown_L3"} <= {name for name, _ in contacts}
+    assert [name for name, _ in contacts] == [name for name, _ in rec.extra["heel_contacts"]]
 
 
 @pytest.mark.slow

@@ -27,6 +27,10 @@ Procedures
 * ``3d_toe_line``: the 3D walker with a toe line, by continuation in the hip half-width
   from the extended 2D walker's gait (hip width 0) to 0.05 m (chosen: the branch reaches it
   smoothly; near 0.062 m it meets a nonsmooth point where the continuation stalls).
+* ``3d_heels``: the 3D walker with heels (0.168 m behind the toes), a heel-strike gait: the
+  2D gait embedded in the heeled walker at hip width 0, refined on its half map (the heels
+  change it: they strike first), then continued in the hip half-width to 0.05 m like
+  ``3d_toe_line``.
 """
 
 from __future__ import annotations
@@ -42,7 +46,8 @@ from .gaits import GaitRecord, save_gait, settle, stride_map
 from .models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
 
 __all__ = ["designed_touchdown_state", "embed_2d_state", "symmetric_2d", "limping_2d",
-           "planar_symmetric", "extended2d_symmetric", "toe_line_3d", "compute_all"]
+           "planar_symmetric", "extended2d_symmetric", "toe_line_3d", "heels_3d",
+           "heel_contacts", "compute_all"]
 
 # the probe's left-touchdown state of its symmetric gait at slope 0.06 (gait_probe.md), in its
 # own convention: angles positive forward, knee flexion positive, x down-slope, z normal
@@ -190,11 +195,78 @@ def toe_line_3d(hip_half_width: float = 0.05, foot_half_width: float = 0.2,
                                  f"walker's gait ({len(branch)} points), Newton on the half map")
 
 
+def heel_contacts(trajectory) -> list:
+    """Touchdowns and liftoffs of the heel points (foot points 2 and 3 of
+    :func:`~walkerlab.models.walker.walker_3d` with ``heels=True``) along a trajectory.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        E.g. ``orbit.trajectory`` of a gait.
+
+    Returns
+    -------
+    list of [str, float]
+        Event name and time (s) of each heel contact change.
+    """
+    return [[e.name, float(e.t)] for e in trajectory.events
+            if e.name.startswith(("touchdown_", "liftoff_")) and e.name[-1] in "23"]
+
+
+def heels_3d(hip_half_width: float = 0.05, foot_half_width: float = 0.2,
+             heel_x: float = -0.02, progress: bool = True) -> GaitRecord:
+    """The 3D walker with heels: a symmetric heel-strike gait.
+
+    The 2D gait is embedded in the heeled walker at zero hip width and refined by Newton on
+    its half map (the heels strike the ground first and change the gait), then continued in
+    the hip half-width to the target, as in :func:`toe_line_3d`.
+
+    Parameters
+    ----------
+    hip_half_width : float
+        Target half distance between the hip joints (m).
+    foot_half_width : float
+        Half the distance between a foot's inner and outer points (m).
+    heel_x : float
+        Fore-aft position of the heel points in the shank frame, from the knee (m), at the
+        toes' height. Chosen: −0.02 m (the factory default), 0.168 m behind the toes. On the
+        2D gait this heel would sink 12.8 mm below the ground at touchdown, so both heels
+        strike first, lift off again, and the foot pitches forward onto its toes: every
+        heel point touches in every step (a point that never touches leaves its anchor as
+        a dead map coordinate with multipliers ±1, and Newton fails). Newton from the
+        toe-line gait with these heels does fail: there the outer heel never touches.
+    progress : bool
+        Print the continuation's progress.
+
+    Returns
+    -------
+    GaitRecord
+        ``extra["heel_contacts"]``: the heels' touchdowns and liftoffs along the half period
+        (:func:`heel_contacts`).
+    """
+    def walker(hip):
+        return walker_3d(hip_half_width=hip, foot_half_width=foot_half_width, heels=True,
+                         heel_x=heel_x)
+
+    start = _embedded_2d_gait(walker(0.0), symmetric_2d())
+    orbit, branch = _continue_in_hip_width(start, hip_half_width, walker, progress)
+    return GaitRecord.from_orbit("3d_heels", "walker_3d",
+                                 {"hip_half_width": hip_half_width,
+                                  "foot_half_width": foot_half_width, "heels": True,
+                                  "heel_x": heel_x}, {}, orbit,
+                                 f"heels at x = {heel_x} m from the knee (shank frame, toe "
+                                 "height), chosen so that both heels of the landing foot strike "
+                                 "first in every step; 2D gait embedded at hip width 0, Newton "
+                                 "on the half map, continuation in hip_half_width "
+                                 f"({len(branch)} points), Newton on the half map",
+                                 heel_contacts=heel_contacts(orbit.trajectory))
+
+
 def compute_all(folder=None) -> list:
     """Recompute every reference gait and write it to ``folder`` (default ``data/gaits``)."""
     paths = []
     for make in (symmetric_2d, limping_2d, planar_symmetric, extended2d_symmetric,
-                 toe_line_3d):
+                 toe_line_3d, heels_3d):
         record = make()
         paths.append(save_gait(record, folder))
         print(f"{record.name}: period {record.period:.6f} s, |mu|max "
