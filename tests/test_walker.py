@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import walkerlab as wl
-from walkerlab.conformance import check_monodromy
+from walkerlab.conformance import ConformanceError, check_kernels, check_monodromy
 from walkerlab.gaits import GaitRecord, load_gait, stride_map
 from walkerlab.mechanics.walker_lagrange import compare_with_kane
 from walkerlab.models.walker import (extended_2d_walker, walker_2d, walker_3d,
@@ -20,6 +20,34 @@ CONSERVATIVE = dict(c_hip=0.0, c_knee=0.0, c_knee_rebound=0.0, c_ground=0.0, c_g
 #: every stored reference gait (data/gaits)
 REFERENCE_GAITS = ["2d_symmetric", "2d_limping", "planar_symmetric", "extended2d_symmetric",
                    "3d_toe_line", "3d_heels"]
+
+#: one stored symmetric gait per walker variant
+VARIANT_GAITS = {"2d": "2d_symmetric", "planar": "planar_symmetric",
+                 "extended2d": "extended2d_symmetric", "3d_toe_line": "3d_toe_line",
+                 "3d_heels": "3d_heels"}
+
+#: relative step of the monodromy checks' central differences: through the stiff ground
+#: contacts the maps have large third derivatives (along the hip height q3), and the
+#: truncation error, which falls as the square of the step, exceeds 1e-5 at the default step
+#: 6e-6 (planar 1.5e-5, 3D toe line 1.6e-4); at 1e-6 it is 1e-7 to 4e-6
+MONODROMY_FD_STEP = 1e-6
+
+#: the extended 2D walker's gait is planar: the two points of a foot switch at the same
+#: instants, a lateral perturbation separates them, and the map is C1 but not C2 there
+SIMULTANEOUS_SWITCHES = pytest.mark.xfail(
+    strict=True, raises=ConformanceError,
+    reason="central differences straddle the planar gait's simultaneous foot-point switches: "
+           "their error is linear in the step (9.2e-4 at 6e-6, 1.5e-4 at 1e-6, 4.6e-3 at 3e-5) "
+           "and tends to the saltation Jacobian; 1e-4 m off the plane (stance anchor a_R0_y) "
+           "the check passes (1.8e-7 at 1e-6)")
+
+#: derivative kernels a walker may provide (each one is checked by check_kernels)
+DERIVATIVE_KERNELS = ("jac", "rhs_p", "event_grad", "event_grad_p", "reset_jac", "reset_jac_p")
+
+#: discrete modes of the kernel checks: (mode of every foot point, mode of both knees); with
+#: split knee damping these reach every mode (air / compression / rebound, knee free /
+#: engaged / rebounding) and make every event defined in one of them
+KERNEL_MODES = ((0, 0), (1, 1), (2, 2))
 
 
 @pytest.fixture(scope="module")
@@ -147,12 +175,38 @@ def test_the_heels_strike_the_ground_on_the_heel_gait():
     assert [name for name, _ in contacts] == [name for name, _ in rec.extra["heel_contacts"]]
 
 
+@pytest.mark.parametrize("name", VARIANT_GAITS.values(), ids=VARIANT_GAITS.keys())
+def test_walker_kernels_match_finite_differences_in_every_mode(name):
+    rec = load_gait(name)
+    w = rec.walker()
+    half = rec.map(w)
+    traj = half.evaluate(np.array(rec.x)[half.free]).extra["trajectory"]
+    landing = next(e.x_after for e in traj.events if e.name.startswith("touchdown_L"))
+    p = w.parameter_vector({"c_knee_rebound": 10.0})   # != c_knee: the knee rebound mode exists
+    provided = {k for k in DERIVATIVE_KERNELS if getattr(w, k) is not None}
+    defined, checked = set(), set()
+    for x in (np.array(rec.x), landing):           # mid-swing, and the swing foot landing
+        for foot, knee in KERNEL_MODES:
+            s = np.array([foot] * (2 * w.points_per_foot) + [knee, knee])
+            defined |= {e for e, h in zip(w.event_names, w.h(x, s, p)) if np.isfinite(h)}
+            report = check_kernels(w, x, s, p)
+            report.assert_ok()
+            assert {key.split("[")[0] for key in report.errors} == provided
+            checked |= {key[key.index("[") + 1:-1] for key in report.errors if "[" in key}
+    assert defined == set(w.event_names)          # the modes reach every event
+    if provided & {"event_grad", "event_grad_p", "reset_jac", "reset_jac_p"}:
+        assert checked == defined
+
+
 @pytest.mark.slow
-def test_walker_return_map_saltation_monodromy_matches_finite_differences(w2):
-    rec = load_gait("2d_symmetric")
-    half = stride_map(w2, symmetric=True, reference=np.array(rec.x),
-                      integrator={"rtol": 1e-12, "atol": 1e-14})
-    report = check_monodromy(half, np.array(rec.x)[half.free], rtol=1e-5, trivial_tol=1e-6)
+@pytest.mark.parametrize("name", [
+    pytest.param(name, id=variant, marks=SIMULTANEOUS_SWITCHES if variant == "extended2d" else ())
+    for variant, name in VARIANT_GAITS.items()])
+def test_walker_return_map_saltation_monodromy_matches_finite_differences(name):
+    rec = load_gait(name)
+    half = rec.map(integrator={"rtol": 1e-12, "atol": 1e-14})
+    report = check_monodromy(half, np.array(rec.x)[half.free], rtol=1e-5, trivial_tol=1e-6,
+                             fd_step=MONODROMY_FD_STEP)
     report.assert_ok()
     # the position down the slope is left out of the map but does not feed back: the trivial
     # multiplier is checked, not skipped
