@@ -1,72 +1,15 @@
-"""The walkers' analytic derivative kernels (∂f/∂x, event gradients, reset Jacobians)
-against central differences, for every variant and every discrete mode of the force laws."""
+"""The walkers' analytic derivative kernels as used by the integrator: the variational
+Jacobian of a return map from them against the one from the integrator's own finite
+differences, and the fallback when they are removed. (The kernels themselves are checked
+against central differences in every mode of every variant in ``test_walker.py``.)"""
 
 import dataclasses
 
 import numpy as np
-import pytest
 
-from walkerlab.conformance import check_kernels
+from walkerlab.conformance import check_kernels, check_monodromy
 from walkerlab.gaits import load_gait, stride_map
-from walkerlab.models.walker import (extended_2d_walker, planar_walker, walker_2d, walker_3d)
-from walkerlab.reference_gaits import embed_2d_state
-
-# a separate knee rebound damping, so that the knees' rebound/recompress events exist
-SPLIT = dict(c_knee_rebound=7.0, c_ground_rebound=30.0)
-
-VARIANTS = {
-    "2d": lambda: walker_2d(**SPLIT),
-    "planar": lambda: planar_walker(heading=0.1, **SPLIT),
-    "extended2d": lambda: extended_2d_walker(foot_half_width=0.1, **SPLIT),
-    "3d_toe_line": lambda: walker_3d(hip_half_width=0.06, foot_half_width=0.07, **SPLIT),
-    "3d_heels": lambda: walker_3d(hip_half_width=0.06, foot_half_width=0.07, heels=True,
-                                  **SPLIT),
-}
-
-
-def _states(w, rng, count=3):
-    """States near the 2D gait, moved off the plane and perturbed, with random anchors."""
-    w2 = walker_2d()
-    base = np.array(load_gait("2d_symmetric").x)
-    x0 = embed_2d_state(w2, base, w) if w.nq != w2.nq else base.copy()
-    for _ in range(count):
-        x = x0 + rng.normal(scale=0.05, size=w.n)
-        x[w.nq:2 * w.nq] += rng.normal(scale=0.5, size=w.nq)
-        yield x
-
-
-@pytest.fixture(scope="module", params=sorted(VARIANTS))
-def walker(request):
-    return VARIANTS[request.param]()
-
-
-def test_every_derivative_kernel_matches_central_differences_in_every_mode(walker):
-    rng = np.random.default_rng(11)
-    npt = 2 * walker.points_per_foot
-    worst = {}
-    for x in _states(walker, rng):
-        for contact in (0, 1, 2):
-            for knee in (0, 1, 2):
-                s = np.array([contact] * npt + [knee, knee], dtype=np.int64)
-                s[0] = (contact + 1) % 3            # the feet in different modes
-                report = check_kernels(walker, x, s, rtol=1e-6)
-                report.assert_ok()
-                for name, err in report.errors.items():
-                    worst[name.split("[")[0]] = max(worst.get(name.split("[")[0], 0.0), err)
-    assert set(worst) == {"jac", "event_grad", "reset_jac"}
-    assert worst["jac"] < 1e-6
-
-
-def test_every_event_gradient_is_checked_somewhere(walker):
-    """Each event is defined (not nan) in at least one of the discrete states checked."""
-    x = next(_states(walker, np.random.default_rng(2), count=1))
-    npt = 2 * walker.points_per_foot
-    seen = set()
-    for contact in (0, 1, 2):
-        for knee in (0, 1, 2):
-            s = np.array([contact] * npt + [knee, knee], dtype=np.int64)
-            seen |= {n for n, v in zip(walker.event_names, walker.h(x, s)) if np.isfinite(v)}
-    assert seen == set(walker.event_names)
+from walkerlab.models.walker import walker_2d
 
 
 def test_variational_monodromy_with_analytic_and_numerical_jacobians_agree():
@@ -89,3 +32,17 @@ def test_removing_the_kernels_falls_back_to_finite_differences():
     w = walker_2d()
     bare = dataclasses.replace(w, jac=None, event_grad=None, reset_jac=None)
     assert check_kernels(bare, np.array(load_gait("2d_symmetric").x)).errors == {}
+
+
+def test_extended_2d_walker_monodromy_matches_finite_differences_off_the_plane():
+    """Off its planar gait (where the two points of a foot switch at the same instants and
+    the map is only C1, see test_walker.py) the extended 2D walker's map passes the check."""
+    rec = load_gait("extended2d_symmetric")
+    w = rec.walker()
+    x = np.array(rec.x)
+    x[w.state_index("a_R0_y")] += 1e-4                 # the stance foot's anchor, sideways
+    half = stride_map(w, symmetric=True, reference=x, integrator={"rtol": 1e-12, "atol": 1e-14})
+    # not a periodic point, so the full monodromy has no trivial multiplier to check
+    report = check_monodromy(half, x[half.free], rtol=1e-5, trivial_tol=np.inf, fd_step=1e-6)
+    report.assert_ok()
+    assert report.errors["monodromy"] < 1e-6
