@@ -29,6 +29,10 @@ __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxatio
 #: the stored reference gaits (``data/gaits``) the studies start from
 GAITS = ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line")
 
+#: further stored gaits that only some studies read (study function name -> gait names)
+STUDY_GAITS = {"relaxation": ("planar_symmetric", "3d_heels"),
+               "gait_classification": ("planar_symmetric", "3d_heels")}
+
 BRANCH_OPTIONS = dict(ds=0.3, ds_max=1.0, scale=0.01, progress=False)
 
 
@@ -97,8 +101,9 @@ def foot_width_scan(widths=(0.04, 0.05, 0.06, 0.065, 0.07, 0.075, 0.08, 0.1, 0.1
 
 
 def relaxation(foot_half_width: float = 0.2) -> dict:
-    """The symmetric gait as the constraints are relaxed: 2D, planar, extended 2D, 3D with a
-    toe line (stored gait) and 3D with heels (Newton from the toe-line gait)."""
+    """The symmetric gait as the constraints are relaxed: 2D, planar, extended 2D (each from
+    the 2D gait embedded), 3D with a toe line and 3D with heels (their stored gaits: from the
+    toe-line gait Newton fails for the heels, whose outer points never touch there)."""
     rec2 = load_gait("2d_symmetric")
     w2 = walker_2d()
     x2 = np.array(rec2.x)
@@ -122,21 +127,10 @@ def relaxation(foot_half_width: float = 0.2) -> dict:
     rec3 = load_gait("3d_toe_line")
     w3 = rec3.walker()
     add("3D walker, toe line", w3, np.array(rec3.x), "hip half-width 0.05 m")
-    wh = walker_3d(hip_half_width=rec3.factory_args["hip_half_width"],
-                   foot_half_width=rec3.factory_args["foot_half_width"], heels=True)
-    x3 = np.array(rec3.x)
-    xh = wh.make_state({k: x3[w3.q_index(k)] for k in w3.free},
-                       {k: x3[w3.nq + w3.q_index(k)] for k in w3.free})
-    sk = wh.skeleton(xh)
-    for side in "LR":                          # anchors: toes as stored, heels where they are
-        for j in range(4):
-            i = wh.anchor_index(side, j)
-            if j < 2:
-                xh[i:i + 2] = x3[w3.anchor_index(side, j):w3.anchor_index(side, j) + 2]
-            else:
-                xh[i] = sk["feet_" + side][j][0] - xh[wh.q_index(1)]
-                xh[i + 1] = sk["feet_" + side][j][1] - xh[wh.q_index(2)]
-    add("3D walker, heels", wh, xh, "heels 0.17 m behind the toes, Newton from the toe-line gait")
+    rech = load_gait("3d_heels")
+    add("3D walker, heels", rech.walker(), np.array(rech.x),
+        f"hip half-width {rech.factory_args['hip_half_width']} m, heels 0.17 m behind the toes "
+        "(stored gait)")
     return dict(rows=out)
 
 
@@ -229,7 +223,7 @@ def gait_classification() -> dict:
     lateral motion."""
     from ..gaits import gait_symmetry_error
     rows = []
-    for name in GAITS:
+    for name in GAITS + STUDY_GAITS["gait_classification"]:
         rec = load_gait(name)
         w = rec.walker()
         x = np.array(rec.x)
@@ -310,13 +304,14 @@ def _inputs_digest(fn) -> str:
     from ..hybrid import core
     from ..models import walker as walker_module
     return code_digest(fn, walker_module, *walker_module.SOURCE_FILES, core, gaits,
-                       embed_2d_state, *gait_files())
+                       embed_2d_state, *gait_files(STUDY_GAITS.get(fn.__name__, ())))
 
 
-def gait_files() -> list:
-    """The stored reference gaits the chapter's studies start from (their files)."""
+def gait_files(extra=()) -> list:
+    """The files of the stored reference gaits the chapter's studies start from
+    (:data:`GAITS`, then ``extra`` names)."""
     from ..gaits import DATA_DIR
-    return [DATA_DIR / f"{name}.json" for name in GAITS]
+    return [DATA_DIR / f"{name}.json" for name in GAITS + tuple(extra)]
 
 
 def run(name: str) -> dict:
