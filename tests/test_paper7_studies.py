@@ -67,3 +67,17 @@ def test_embedding_keeps_the_toe_points():
                                np.repeat(pw.skeleton(x)["feet_R"][:, [0, 2]], 2, axis=0), atol=1e-12)
     with pytest.raises(Exception):
         w.from_passive_state(x, msk.musculoskeletal_walker("2d"))
+
+
+def test_full_3d_model_walks_from_the_stable_passive_3d_gait():
+    res = paper7.run("paper7-gait-3d")
+    assert max(abs(complex(*m)) for m in res["multipliers"]) < 1           # a stable passive gait
+    assert res["strides"]["muscles"] == 20 and res["settle"] == 150
+    assert res["change"][-1] < 1e-3
+    w = paper7.walker_3d_muscles()
+    x = np.array(res["x_settled"])
+    tr = paper7.integrate(w, x, 8.0, s0=w.consistent_discrete(x), terminal={"fall": 1, "left_swing": 2},
+                          raise_on_failure=False, **paper7.INTEGRATOR)
+    assert tr.occurrences["left_swing"] == 2
+    free = w.section_coordinates()
+    assert np.max(np.abs(tr.x[free] - x[free])) < 1e-2

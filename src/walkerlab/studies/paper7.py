@@ -15,6 +15,10 @@ zero and its muscles at rest (``MusculoskeletalWalker.from_passive_state`` of
   foot-turn control of paper 6 (:func:`controller`), the local alternative to muscles, with
   the designed gain and with it scaled by 1e-2 and 1e-3 (:data:`CONTROL_SCALES`).
 
+The full 3D model is run by :func:`gait_3d` from a stable gait of the passive 3D toe-line
+walker at a small hip half-width (:data:`HIP_3D`, :func:`passive_gait_3d`), embedded the
+same way; the stored 3D gait (hip half-width 0.05 m) is unstable.
+
 The slices take minutes, so the chapter loads them with :func:`run` (stored in
 ``data/cache/`` under a hash of their inputs and code). Recompute with::
 
@@ -29,6 +33,8 @@ from functools import lru_cache
 import numpy as np
 
 from .. import gait_control, gaits
+from ..analysis import orbits
+from ..analysis.orbits import find_periodic_orbit
 from ..control import discontinuity, inputs, simulation
 from ..control.discontinuity import place_multipliers
 from ..control.simulation import simulate_control
@@ -39,12 +45,13 @@ from ..hybrid import core
 from ..hybrid.integrate import integrate
 from ..models import muscles as muscles_module
 from ..models import musculoskeletal as msk_module
+from ..models.walker import walker_3d
 from ..sweep import grid, sweep
 from . import code_digest, paper6, run_study, study_main
 
 __all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passive_ranges", "muscles", "walker",
            "controller", "start_state", "strides_walked", "nominal_runs", "basin_slice",
-           "STUDIES", "run", "main"]
+           "HIP_3D", "passive_gait_3d", "walker_3d_muscles", "gait_3d", "STUDIES", "run", "main"]
 
 #: integrator tolerances of every run of the chapter
 INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9}
@@ -193,10 +200,83 @@ def basin_slice(n: int = 13, span7: float = 1.0, span9: float = 1.5) -> dict:
     return out
 
 
+#: hip half-width (m) of the 3D runs: on the stable stretch of the passive toe-line walker's
+#: symmetric gait (half-map multiplier -0.9998; it flips at 0.0131, and the stored 3D gait
+#: at 0.05 is unstable); toe points 0.2 m either side, as in the stored gait
+HIP_3D = 0.01
+
+
+@lru_cache(maxsize=None)
+def passive_gait_3d(hip_half_width: float = HIP_3D, foot_half_width: float = 0.2):
+    """The symmetric gait of the passive 3D toe-line walker at a small hip half-width: Newton
+    on its half map from the stored gait of the extended 2D walker (hip width 0).
+
+    Returns
+    -------
+    PeriodicOrbit
+        A fixed point of the half map (``orbit.map.full_state(orbit.z)``: the state just
+        after ``left_swing``).
+    """
+    w = walker_3d(hip_half_width=hip_half_width, foot_half_width=foot_half_width)
+    x = np.array(load_gait("extended2d_symmetric").x, dtype=float)
+    half = gaits.stride_map(w, symmetric=True, reference=x)
+    return find_periodic_orbit(half, x[half.free])
+
+
+def walker_3d_muscles(hip_half_width: float = HIP_3D, foot_half_width: float = 0.2, **overrides):
+    """The full 3D musculoskeletal walker with the chapter's muscles, its toe points and hips
+    as the passive walker's of :func:`passive_gait_3d`."""
+    return msk_module.musculoskeletal_walker("3d", muscles=muscles(), foot_half_width=foot_half_width,
+                                             hip_half_width=hip_half_width, **overrides)
+
+
+def gait_3d(hip_half_width: float = HIP_3D, strides: int = 20, settle_strides: int = 150) -> dict:
+    """The full 3D models started from the stable passive 3D gait (:func:`passive_gait_3d`):
+    strides walked (of ``strides``) by the passive walker, the musculoskeletal walker, the
+    latter with locked ankles (``k_ankle`` 1000 N m/rad, heels lifted 5 cm) and with the
+    torso centre on the hip line; then ``settle_strides`` strides of the musculoskeletal
+    walker, with the stride-to-stride change of its section state.
+
+    Returns
+    -------
+    dict
+        ``hip_half_width``, ``multipliers`` (of the passive half map), ``strides`` (model ->
+        strides walked), ``settle`` (strides walked in the long run), ``change`` (max-norm
+        change of the section coordinates between successive ``left_swing`` events),
+        ``x_settled`` (the last section state), ``max_roll`` (largest |torso roll| at the
+        section, rad).
+    """
+    orbit = passive_gait_3d(hip_half_width)
+    passive = orbit.map.system
+    x = orbit.map.full_state(orbit.z)
+    models = {"passive": passive, "muscles": walker_3d_muscles(hip_half_width),
+              "locked": walker_3d_muscles(hip_half_width, k_ankle=1000.0, heel_lift=0.05),
+              "torso_on_hip_line": walker_3d_muscles(hip_half_width, torso_cm_z=0.0)}
+    walked = {}
+    for name, model in models.items():
+        x0 = x if model is passive else model.from_passive_state(x, passive)
+        tr = integrate(model, x0, 2.0 * strides, s0=model.consistent_discrete(x0),
+                       terminal={"fall": 1, "left_swing": strides}, raise_on_failure=False,
+                       save_steps=False, **INTEGRATOR)
+        walked[name] = int(tr.occurrences["left_swing"])
+    model = models["muscles"]
+    x0 = model.from_passive_state(x, passive)
+    tr = integrate(model, x0, 2.0 * settle_strides, s0=model.consistent_discrete(x0),
+                   terminal={"fall": 1, "left_swing": settle_strides}, raise_on_failure=False,
+                   save_steps=False, max_steps=5_000_000, **INTEGRATOR)
+    sec = tr.events.x_after[tr.events.of("left_swing")]
+    free = model.section_coordinates()
+    return {"hip_half_width": hip_half_width, "multipliers": orbit.multipliers, "strides": walked,
+            "settle": int(tr.occurrences["left_swing"]),
+            "change": np.max(np.abs(np.diff(sec[:, free], axis=0)), axis=1),
+            "x_settled": sec[-1], "max_roll": float(np.max(np.abs(sec[:, model.q_index(4)])))}
+
+
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
     "paper7-nominal": (nominal_runs, {}),
     "paper7-basin": (basin_slice, {}),
+    "paper7-gait-3d": (gait_3d, {}),
 }
 
 
@@ -211,9 +291,10 @@ def _inputs_digest(fn) -> str:
     from ..models import walker as walker_module
     here = Path(msk_module.__file__).parent
     return code_digest(sys.modules[__name__], msk_module, muscles_module, walker_module,
-                       *walker_module.SOURCE_FILES, core, discontinuity, inputs, simulation,
+                       *walker_module.SOURCE_FILES, core, orbits, discontinuity, inputs, simulation,
                        gait_control, gaits, paper6, here / "musculoskeletal_kernels_template.py",
-                       DATA_DIR / "2d_symmetric.json", fn.__name__)
+                       DATA_DIR / "2d_symmetric.json", DATA_DIR / "extended2d_symmetric.json",
+                       fn.__name__)
 
 
 def run(name: str) -> dict:
