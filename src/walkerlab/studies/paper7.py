@@ -223,17 +223,20 @@ def passive_gait_3d(hip_half_width: float = HIP_3D, foot_half_width: float = 0.2
     return find_periodic_orbit(half, x[half.free])
 
 
-def walker_3d_muscles(hip_half_width: float = HIP_3D, foot_half_width: float = 0.2, **overrides):
-    """The full 3D musculoskeletal walker with the chapter's muscles, its toe points and hips
-    as the passive walker's of :func:`passive_gait_3d`."""
-    return msk_module.musculoskeletal_walker("3d", muscles=muscles(), foot_half_width=foot_half_width,
+def walker_3d_muscles(hip_half_width: float = HIP_3D, foot_half_width: float = 0.2,
+                      strength: float = 1.0, **overrides):
+    """The full 3D musculoskeletal walker with the chapter's muscles (forces scaled by
+    ``strength``; 1e-6 leaves the ankle ligament alone), its toe points and hips as the
+    passive walker's of :func:`passive_gait_3d`."""
+    return msk_module.musculoskeletal_walker("3d", muscles=muscles(strength),
+                                             foot_half_width=foot_half_width,
                                              hip_half_width=hip_half_width, **overrides)
 
 
 def gait_3d(hip_half_width: float = HIP_3D, strides: int = 20, settle_strides: int = 150) -> dict:
     """The full 3D models started from the stable passive 3D gait (:func:`passive_gait_3d`):
     strides walked (of ``strides``) by the passive walker, the musculoskeletal walker, the
-    latter with locked ankles (``k_ankle`` 1000 N m/rad, heels lifted 5 cm) and with the
+    latter with its muscles 10⁶ times weaker (the ankle ligament alone), with locked ankles (``k_ankle`` 1000 N m/rad, heels lifted 5 cm) and with the
     torso centre on the hip line; then ``settle_strides`` strides of the musculoskeletal
     walker, with the stride-to-stride change of its section state.
 
@@ -250,6 +253,7 @@ def gait_3d(hip_half_width: float = HIP_3D, strides: int = 20, settle_strides: i
     passive = orbit.map.system
     x = orbit.map.full_state(orbit.z)
     models = {"passive": passive, "muscles": walker_3d_muscles(hip_half_width),
+              "ligament": walker_3d_muscles(hip_half_width, strength=1e-6),
               "locked": walker_3d_muscles(hip_half_width, k_ankle=1000.0, heel_lift=0.05),
               "torso_on_hip_line": walker_3d_muscles(hip_half_width, torso_cm_z=0.0)}
     walked = {}
