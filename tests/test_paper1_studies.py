@@ -58,3 +58,25 @@ def test_the_stored_soft_knee_grazing_gait_is_a_gait_that_grazes():
     assert np.max(np.abs(fmap(z) - z)) < 1e-8
     clearance = swing_clearance(w, fmap.full_state(z), 2.5 * sg["grazing"]["time"], p={"gamma": g})
     assert 0 < clearance["min"] < 1e-5
+
+
+def test_the_stored_fold_of_the_asymmetric_walker_is_a_fold_and_its_branch_reconverges():
+    sb = paper1.run("paper1-symmetry-breaking")
+    rec = load_gait("2d_limping")
+    toe_z = rec.walker().parameter_vector()[rec.walker().parameter_index("foot_L0_z")]
+    p = sb["perturbed"][-1]
+    w = walker_2d(**rec.parameters, foot_L0_z=toe_z - p["delta"])
+    (fold,) = p["folds"]
+    z = np.asarray(fold["z"])
+    ev = stride_map(w, reference=np.array(rec.x), p={"gamma": fold["gamma"]}).evaluate(
+        z, jacobian=True)
+    assert np.max(np.abs(ev.image - z)) < 1e-8
+    assert np.min(np.abs(np.linalg.eigvals(ev.jacobian) - 1)) < 1e-5
+    # a point past the fold (the unstable near-symmetric gait) re-converges by Newton
+    iso = wl.BranchRecord(**{k: v for k, v in p["isolated"].items() if k != "asymmetry"})
+    k = len(iso) - 2
+    fmap = stride_map(w, reference=np.array(rec.x), p={"gamma": iso.parameter_values[k]})
+    orbit = wl.find_periodic_orbit(fmap, iso.z[k])
+    assert np.max(np.abs(orbit.z - iso.z[k])) < 1e-7
+    assert abs(orbit.spectral_radius - iso.spectral_radius[k]) < 1e-5
+    assert orbit.spectral_radius > 1

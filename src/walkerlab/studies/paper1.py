@@ -23,7 +23,7 @@ from . import code_digest, compute_studies, run_study, study_main
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "quasiperiodic_section", "quasiperiodic_gait", "hip_track", "gait_classification",
-           "soft_knee_grazing",
+           "soft_knee_grazing", "symmetry_breaking",
            "STUDIES", "compute_all"]
 
 #: the stored reference gaits (``data/gaits``) the studies start from
@@ -281,6 +281,129 @@ def soft_knee_grazing(max_points: int = 12, past=(1e-5, 1e-4, 1e-3),
                              multipliers=record["multipliers"][-1]))
 
 
+def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float = 0.03,
+                      max_points: int = 40) -> dict:
+    """The soft-knee walker's pitchfork made imperfect by a small asymmetry.
+
+    The soft-knee walker of the stored limping gait (knee stiffness 800 N·m/rad) has a
+    symmetric gait that loses stability, as the slope rises, at a pitchfork where the
+    limping gait and its mirror image are born. With the left leg lengthened by ``δ`` (its
+    foot point lowered: ``foot_L0_z`` decreased by ``δ``) the walker is no longer
+    mirror-symmetric; the pitchfork should become an imperfect bifurcation: one limping
+    branch joins the (no longer exactly) symmetric gait smoothly, the other limping branch
+    turns at a fold into the unstable near-symmetric gait.
+
+    Computed, all against the slope ``gamma`` and on the stride map (half map for the
+    symmetric gaits of the symmetric walker):
+
+    * ``delta = 0``: the symmetric gaits on the half map from the mid-point of the stored
+      limping gait and its mirror image, down in slope, with the located half-map flip (the
+      pitchfork of the stride map); the limping branch on the stride map from the stored
+      gait down to the pitchfork and on (arclength steps as below) until it leaves
+      ``(pitchfork - window, pitchfork + window)``: in the slope it is a parabola with its
+      vertex (a fold of the branch in the slope) at the pitchfork, and it comes back up as
+      the mirror-image limping branch;
+    * each ``δ`` in ``deltas``: the *connected* branch, from the symmetric gait at
+      ``pitchfork - window`` up to ``pitchfork + window``; the *isolated* branch, from the
+      limping gait of the other sign of asymmetry at slope 0.048 down (arclength steps
+      up to 0.1, about 0.001 in slope, until ``pitchfork + window``, then up to ``ds_max``)
+      until it leaves ``(pitchfork - window, pitchfork + window)``, with its located folds.
+
+    The asymmetry of a gait is the difference of its two half-strides' times,
+    ``T_LR - T_RL`` (left_swing to right_swing, minus right_swing to the next left_swing):
+    zero for a symmetric gait, of opposite signs for a limping gait and its mirror image.
+
+    Returns
+    -------
+    dict
+        ``pitchfork`` (slope of the half-map flip), ``window``, ``flip`` (``gamma`` and
+        half-map ``multipliers``), ``symmetric`` (half-map branch record), ``limping_approach``
+        and ``limping`` (stride-map branch records), and ``perturbed``: per ``δ`` a dict with
+        ``delta``, ``connected``, ``isolated_approach``, ``isolated`` (stride-map branch
+        records) and ``folds`` (the isolated branch's located folds: ``gamma``, ``offset``
+        from the pitchfork, ``z``, ``multipliers``, ``asymmetry``). Every branch record has
+        an ``asymmetry`` per point (zero on the half-map branch).
+    """
+    rec = load_gait("2d_limping")
+    walker = rec.walker()
+    ref = np.array(rec.x)
+    gamma0 = float(rec.parameters["gamma"])
+    toe_z = float(walker.parameter_vector()[walker.parameter_index("foot_L0_z")])
+    options = dict(scale=BRANCH_OPTIONS["scale"], detect=("fold", "branch_point"),
+                   progress=False)
+    approach_ds = 0.1        # at most ~0.001 in slope a step: stops short of the pitchfork
+
+    def asymmetry(fmap, z, gamma):
+        ev = fmap.evaluate(np.asarray(z), p={"gamma": gamma})
+        events = ev.extra["trajectory"].events
+        t_lr = float(events.t[events.of("right_swing")[0]])
+        return 2 * t_lr - float(ev.extra["time"])
+
+    def stored(fmap, branch):
+        out = branch.to_record().as_dict()
+        out["asymmetry"] = [asymmetry(fmap, z, g)
+                            for z, g in zip(branch.z, branch.parameter_values)]
+        return out
+
+    # the symmetric walker: symmetric gaits (half map) and the limping gait (stride map)
+    half = stride_map(walker, symmetric=True, reference=ref)
+    full = stride_map(walker, reference=ref)
+    limp = rec.refind(walker)
+    guess = 0.5 * (limp.z + half(limp.z))            # between the gait and its mirror image
+    sym = continuation(half, find_periodic_orbit(half, guess), "gamma", direction=-1,
+                       ds=approach_ds, ds_max=approach_ds, max_points=max_points,
+                       bounds=(0.0375, 0.05), scale=options["scale"], detect=("flip",),
+                       progress=False)
+    flips = sym.of_kind("flip")
+    if not flips:
+        return dict(found=False, reason=f"no half-map flip on the symmetric branch down to "
+                    f"gamma={sym.parameter_values.min():.5f} ({sym.stop_reason})")
+    pitchfork = flips[0].parameter
+    low, high = pitchfork - window, pitchfork + window
+    symmetric = sym.to_record().as_dict()
+    symmetric["asymmetry"] = [0.0] * len(sym)          # a fixed point of the half map
+    approach = continuation(full, limp, "gamma", direction=-1, bounds=(high, 0.05),
+                            max_points=max_points, ds=approach_ds,
+                            ds_max=approach_ds, **options)
+    # its vertex is a branch point (the symmetric branch crosses it there): locating the
+    # fold of the slope there is slow and ill-conditioned, and the half-map flip gives it
+    limping = continuation(full, approach.points[-1].orbit, "gamma", direction=-1,
+                           bounds=(low, high), max_points=max_points, ds=ds_max,
+                           ds_max=ds_max, **dict(options, detect=()))
+    k_low = int(np.argmin(np.abs(sym.parameter_values - low)))
+    z_sym = sym.z[k_low]
+    mirror = half(limp.z)                              # the mirror image of the limping gait
+
+    perturbed = []
+    for delta in deltas:
+        w = walker_2d(**rec.parameters, foot_L0_z=toe_z - delta)
+        fmap = stride_map(w, reference=ref)
+        connected = continuation(fmap, find_periodic_orbit(fmap, z_sym, p={"gamma": low}),
+                                 "gamma", direction=1, bounds=(low, high),
+                                 max_points=max_points, ds=ds_max, ds_max=ds_max, **options)
+        side = np.sign(asymmetry(fmap, connected.z[-1], connected.parameter_values[-1]))
+        start = limp.z if side * asymmetry(full, limp.z, gamma0) < 0 else mirror
+        orbit = find_periodic_orbit(fmap, start, p={"gamma": gamma0})
+        far = continuation(fmap, orbit, "gamma", direction=-1, bounds=(high, 0.05),
+                           max_points=max_points, ds=approach_ds,
+                           ds_max=approach_ds, **options)
+        near = continuation(fmap, far.points[-1].orbit, "gamma", direction=-1,
+                            bounds=(low, high), max_points=max_points, ds=ds_max,
+                            ds_max=ds_max, **options)
+        folds = [dict(gamma=b.parameter, offset=b.parameter - pitchfork, z=b.point.z,
+                      multipliers=np.asarray(b.multipliers, dtype=complex),
+                      asymmetry=asymmetry(fmap, b.point.z, b.parameter))
+                 for b in near.of_kind("fold")]
+        perturbed.append(dict(delta=delta, connected=stored(fmap, connected),
+                              isolated_approach=stored(fmap, far), isolated=stored(fmap, near),
+                              folds=folds))
+    return dict(found=True, pitchfork=pitchfork, window=window,
+                flip=dict(gamma=pitchfork,
+                          multipliers=np.asarray(flips[0].multipliers, dtype=complex)),
+                symmetric=symmetric, limping_approach=stored(full, approach),
+                limping=stored(full, limping), perturbed=perturbed)
+
+
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
     "paper1-symmetric-branches": (symmetric_branches, {}),
@@ -293,6 +416,7 @@ STUDIES = {
     "paper1-quasiperiodic": (quasiperiodic_gait, {}),
     "paper1-classification": (gait_classification, {}),
     "paper1-soft-knee-grazing": (soft_knee_grazing, {}),
+    "paper1-symmetry-breaking": (symmetry_breaking, {}),
 }
 
 
