@@ -246,7 +246,7 @@ def gait_3d(hip_half_width: float = HIP_3D, strides: int = 20, settle_strides: i
         ``hip_half_width``, ``multipliers`` (of the passive half map), ``strides`` (model ->
         strides walked), ``settle`` (strides walked in the long run), ``change`` (max-norm
         change of the section coordinates between successive ``left_swing`` events),
-        ``x_settled`` (the last section state), ``max_roll`` (largest |torso roll| at the
+        ``x_settled`` (the last section state), ``max_roll`` (largest absolute torso roll at the
         section, rad).
     """
     orbit = passive_gait_3d(hip_half_width)
