@@ -43,7 +43,6 @@ __all__ = [
     "RESET_SIGNATURE", "RESET_JAC_SIGNATURE",
     "rhs_kernel", "jac_kernel", "events_kernel", "event_grad_kernel", "reset_kernel",
     "reset_jac_kernel", "MISSING_JAC", "MISSING_EVENT_GRAD", "MISSING_RESET_JAC",
-    "memoize_compile_result",
 ]
 
 _F1 = T.float64[::1]
