@@ -1,5 +1,5 @@
-"""The paper-1 studies stored in data/cache: each one's stored result exists for the current
-code and data, and one point of each is recomputed here and matches."""
+"""The paper-1 studies stored in data/cache (that they are stored for the current code is
+checked in test_studies.py): one point of each is recomputed here and matches."""
 
 import numpy as np
 import pytest
@@ -7,15 +7,7 @@ import pytest
 import walkerlab as wl
 from walkerlab.gaits import load_gait, stride_map
 from walkerlab.models.walker import walker_2d
-from walkerlab.results import CACHE_DIR
-from walkerlab.studies import paper1, study_path
-
-
-@pytest.mark.parametrize("name", sorted(paper1.STUDIES))
-def test_every_study_is_stored_for_the_current_code_and_data(name):
-    assert study_path(paper1.STUDIES, paper1._inputs_digest, name).is_file(), (
-        f"{name} is not stored for the current code; run "
-        f".venv/bin/python -m walkerlab.studies.paper1 {name}")
+from walkerlab.studies import paper1
 
 
 def test_one_point_of_the_foot_width_scan_is_recomputed():
@@ -37,14 +29,6 @@ def test_one_point_of_the_symmetric_branch_is_recomputed():
     orbit = wl.find_periodic_orbit(half, up.z[k])
     assert np.max(np.abs(orbit.z - up.z[k])) < 1e-7
     assert np.max(np.abs(np.abs(orbit.multipliers[:3]) - np.abs(up.multipliers[k, :3]))) < 1e-5
-
-
-def test_no_stale_paper1_results_are_kept():
-    current = {study_path(paper1.STUDIES, paper1._inputs_digest, name).name
-               for name in paper1.STUDIES}
-    stored = {p.name for p in CACHE_DIR.glob("paper1-*.json")}
-    assert stored <= current, (f"stale cached results {sorted(stored - current)}: delete them "
-                               "(they belong to older code and are never read)")
 
 
 def test_the_stored_soft_knee_grazing_gait_is_a_gait_that_grazes():

@@ -1,6 +1,6 @@
 """The walker map of the paper-2 chapter (FootWidthMap) and the paper-2 studies stored in
-data/cache: each stored result exists for the current code and data, and one point of the
-width scan is recomputed here and matches."""
+data/cache: one point of the width scan is recomputed here and matches. (That every study is
+stored for the current code is checked in test_studies.py.)"""
 
 import numpy as np
 import pytest
@@ -9,7 +9,7 @@ import walkerlab as wl
 from walkerlab.foot_width import FootWidthMap
 from walkerlab.models.walker import walker_2d
 from walkerlab.results import to_jsonable
-from walkerlab.studies import paper2, study_path
+from walkerlab.studies import paper2
 
 
 @pytest.fixture(scope="module")
@@ -66,13 +66,6 @@ def test_lateral_block_jacobian_matches_the_full_jacobian(half):
     _, lateral = paper2.lateral_multipliers(fmap, full)
     block = np.linalg.eigvals(paper2.lateral_jacobian(fmap, z0, p))
     assert np.max(np.abs(np.sort_complex(block) - np.sort_complex(lateral))) < 1e-6
-
-
-@pytest.mark.parametrize("name", sorted(paper2.STUDIES))
-def test_every_study_is_stored_for_the_current_code_and_data(name):
-    assert study_path(paper2.STUDIES, paper2._digest, name).is_file(), (
-        f"{name} is not stored for the current code; run "
-        f".venv/bin/python -m walkerlab.studies.paper2 {name}")
 
 
 def test_one_point_of_the_width_scan_is_recomputed():

@@ -1,22 +1,16 @@
-"""The paper-3 studies stored in data/cache: each one's stored result exists for the current
-code, and one point of the post-grazing sweep is recomputed here and matches bit for bit."""
+"""The paper-3 studies stored in data/cache: one point of the post-grazing sweep is recomputed
+here and matches bit for bit. (That every study is stored for the current code is checked in
+test_studies.py.)"""
 
 import numpy as np
 import pytest
 
-from walkerlab.studies import paper3, study_path
+from walkerlab.studies import paper3
 
 
 @pytest.fixture(scope="module")
 def setup():
     return paper3.grazing_setup()
-
-
-@pytest.mark.parametrize("name", sorted(paper3.STUDIES))
-def test_every_study_is_stored_for_the_current_code(name):
-    assert study_path(paper3.STUDIES, paper3._inputs_digest, name).is_file(), (
-        f"{name} is not stored for the current code; run "
-        f".venv/bin/python -m walkerlab.studies.paper3 {name}")
 
 
 def test_setup_reproduces_the_probe(setup):

@@ -1,18 +1,11 @@
-"""The paper-5 studies stored in data/cache: each one's stored result exists for the current
-code, and a few points of each are recomputed here and match; the chapter's set-ups."""
+"""The paper-5 studies stored in data/cache: a few points of each are recomputed here and
+match; the chapter's set-ups. (That every study is stored for the current code is checked in
+test_studies.py.)"""
 
 import numpy as np
-import pytest
 
 from walkerlab import control as C
-from walkerlab.studies import paper5, study_path
-
-
-@pytest.mark.parametrize("name", sorted(paper5.STUDIES))
-def test_every_study_is_stored_for_the_current_code(name):
-    assert study_path(paper5.STUDIES, paper5._inputs_digest, name).is_file(), (
-        f"{name} is not stored for the current code; run "
-        f".venv/bin/python -m walkerlab.studies.paper5 {name}")
+from walkerlab.studies import paper5
 
 
 def test_set_ups_find_the_chapter_motions():

@@ -1,5 +1,6 @@
-"""The paper-6 studies stored in data/cache: each one's stored result exists for the current
-code, the chapter's gaits are what the studies say, and stored results are recomputed."""
+"""The paper-6 studies stored in data/cache: the chapter's gaits are what the studies say, and
+stored results are recomputed. (That every study is stored for the current code is checked
+in test_studies.py.)"""
 
 import inspect
 
@@ -7,14 +8,7 @@ import numpy as np
 import pytest
 
 from walkerlab import control as C
-from walkerlab.studies import paper6, study_path
-
-
-@pytest.mark.parametrize("name", sorted(paper6.STUDIES))
-def test_every_study_is_stored_for_the_current_code(name):
-    assert study_path(paper6.STUDIES, paper6._inputs_digest, name).is_file(), (
-        f"{name} is not stored for the current code; run "
-        f".venv/bin/python -m walkerlab.studies.paper6 {name}")
+from walkerlab.studies import paper6
 
 
 def test_gait_A_is_highly_unstable_and_its_stored_walk_is_recomputed():

@@ -1,19 +1,13 @@
-"""The paper-7 studies stored in data/cache exist for the current code, a few of their points
-are recomputed and match, and the chapter's muscle walker walks where its parts alone do not."""
+"""The paper-7 studies stored in data/cache: a few of their points are recomputed and match,
+and the chapter's muscle walker walks where its parts alone do not. (That every study is
+stored for the current code is checked in test_studies.py.)"""
 
 import numpy as np
 import pytest
 
 from walkerlab.models import musculoskeletal as msk
 from walkerlab.models import muscles as mus
-from walkerlab.studies import paper7, study_path
-
-
-@pytest.mark.parametrize("name", sorted(paper7.STUDIES))
-def test_every_study_is_stored_for_the_current_code(name):
-    assert study_path(paper7.STUDIES, paper7._inputs_digest, name).is_file(), (
-        f"{name} is not stored for the current code; run "
-        f".venv/bin/python -m walkerlab.studies.paper7 {name}")
+from walkerlab.studies import paper7
 
 
 def test_calibrated_muscles_are_not_stretched_along_the_passive_gait():

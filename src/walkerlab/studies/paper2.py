@@ -30,7 +30,7 @@ from ..gaits import load_gait
 from ..models.walker import extended_2d_walker, walker_2d
 from ..reference_gaits import embed_2d_state
 from . import code_digest, compute_studies, run_study, study_main
-from .paper1 import _inputs_digest
+from .paper1 import _inputs_digest as _paper1_digest
 
 __all__ = ["EXPANSION", "WIDTHS", "gait_map", "lateral_multipliers", "lateral_jacobian",
            "normal_form", "width_scan", "slow_multiplier_scan", "heading_steps", "manifold",
@@ -228,18 +228,18 @@ STUDIES = {
 }
 
 
-def _digest(fn) -> str:
+def _inputs_digest(fn) -> str:
     """Paper 1's digest (the study's code, walker models, gaits, stored gaits) plus the
     normal-form module, the walker map, this module's helpers and the normal-form studies
     that the others start from."""
-    return code_digest(_inputs_digest(fn), normal_forms, foot_width, gait_map,
+    return code_digest(_paper1_digest(fn), normal_forms, foot_width, gait_map,
                        lateral_multipliers, lateral_jacobian, _convergence, manifold,
                        normal_form, asymmetric_manifold, asymmetric_normal_form)
 
 
 def run(name: str) -> dict:
     """A study's result from the cache (computed and stored if absent)."""
-    return run_study(STUDIES, _digest, name)
+    return run_study(STUDIES, _inputs_digest, name)
 
 
 def compute_all(names=None) -> None:
