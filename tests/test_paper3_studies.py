@@ -1,5 +1,6 @@
 """The paper-3 studies stored in data/cache: one point of the post-grazing sweep is recomputed
-here and matches bit for bit. (That every study is stored for the current code is checked in
+here and matches: bit for bit what the integrator computes, to 1e-12 what numpy and LAPACK
+compute from it. (That every study is stored for the current code is checked in
 test_studies.py.)"""
 
 import numpy as np
@@ -24,6 +25,11 @@ def test_setup_reproduces_the_probe(setup):
 def test_one_point_of_the_post_grazing_sweep_is_recomputed(setup):
     stored = next(r for r in paper3.run("paper3-post-grazing")["rows"] if r["delta"] == 1e-4)
     fresh = paper3.post_grazing_attractor(1e-4, setup=setup)
-    for key in ("rho", "d_max", "impacts_per_period", "max_impact_speed"):
-        assert fresh[key] == stored[key], key
-    assert np.array_equal(np.asarray(fresh["lyapunov"]), np.asarray(stored["lyapunov"]))
+    # the simulation itself is bit-identical on any machine ...
+    for key in ("rho", "impacts_per_period", "max_impact_speed", "points"):
+        assert np.array_equal(np.asarray(fresh[key]), np.asarray(stored[key])), key
+    # ... but the curve fit, the phases and the QR steps of the Lyapunov spectrum go through
+    # numpy's and LAPACK's CPU-specific kernels, which differ in the last bits between
+    # processors (seen: 4e-16 in d_max, stored on one x86-64 machine, recomputed on another)
+    for key in ("d_max", "d_mean", "psi", "lyapunov"):
+        np.testing.assert_allclose(fresh[key], stored[key], rtol=1e-12, atol=1e-15, err_msg=key)
