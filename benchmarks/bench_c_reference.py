@@ -58,6 +58,7 @@ from walkerlab.hybrid import core
 from walkerlab.hybrid._nrt import borrowed, keep_alive
 from walkerlab.hybrid.integrate import _STATUS_NAMES as _WL_STATUS_NAMES
 from walkerlab.hybrid.integrate import _kernel_args, _terminal_counts
+from walkerlab.hybrid.kernel_addresses import addresses_of
 from walkerlab.hybrid.kernels import RHS_TYPE
 from walkerlab.hybrid.tableaus import tableau
 from walkerlab.mechanics import walker_equations as weq
@@ -665,17 +666,6 @@ def _kernel_loop(kernel, X, S, p, out, count):
     keep_alive(X, S, p, out)
 
 
-@nb.njit(nb.int64(*(core.integrate_core.signatures[0][:10])), cache=True)
-def _kernel_arguments(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p, caps):
-    """Does nothing with the integrator's ten kernel arguments: calling its machine code from
-    Python (as ``integrate`` calls the integrator's, past numba's dispatch) costs what
-    converting the kernels to function values costs in every ``integrate`` call."""
-    return caps[0]
-
-
-_KERNEL_ARGUMENTS_ENTRY = _kernel_arguments.overloads[_kernel_arguments.signatures[0]].entry_point
-
-
 @nb.njit(nb.float64(nb.int64, nb.int64), cache=True)
 def _allocations(count, size):
     """``count`` allocations of a float array of ``size`` (numba's reference-counted heap)."""
@@ -730,9 +720,8 @@ def cost_probes(case: Case, cref: CReference, kernel_calls: int = 200_000,
     of walkerlab's step record of the case, in turn.
     ``call_*``: a run over 1 µs from the case's start (one step): the fixed cost of a call
     through ``walkerlab.integrate`` and through the ctypes wrapper. ``kernel_arguments``:
-    calling from Python the machine code of a function that takes the integrator's ten kernel
-    arguments and does nothing (numba converts each kernel to a function value in every
-    call).
+    what passing the nine kernels costs ``integrate`` (looking up the model's kernel
+    addresses, :func:`walkerlab.hybrid.kernel_addresses.addresses_of`).
     ``allocation``: one array allocation and release in compiled code (the walker kernels
     allocate their work arrays in every call).
     """
@@ -748,7 +737,7 @@ def cost_probes(case: Case, cref: CReference, kernel_calls: int = 200_000,
     rhs_out, ev_out = np.empty(system.n), np.empty(system.m)
     one_step = Case("one step", system, case.x0, case.s0,
                     (case.t_span[0], case.t_span[0] + 1e-6), case.tol, case.options)
-    kargs = _kernel_args(system)
+    kernels, _ = _kernel_args(system)
     return {
         "rhs_walkerlab": (lambda: _kernel_loop(system.rhs, X, S, p, rhs_out, kernel_calls),
                           kernel_calls),
@@ -758,7 +747,7 @@ def cost_probes(case: Case, cref: CReference, kernel_calls: int = 200_000,
         "events_c": (lambda: c_loop(1, len(X), X, S, p, ev_out, kernel_calls), kernel_calls),
         "call_walkerlab": (_calls(one_step.walkerlab, run_calls), run_calls),
         "call_c": (_calls(lambda: one_step.c(cref), run_calls), run_calls),
-        "kernel_arguments": (_calls(lambda: _KERNEL_ARGUMENTS_ENTRY(*kargs), run_calls),
+        "kernel_arguments": (_calls(lambda: addresses_of(system, kernels), run_calls),
                              run_calls),
         "allocation": (lambda: _allocations(allocations, 36), allocations),
     }

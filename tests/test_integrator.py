@@ -243,18 +243,32 @@ def test_fast_call_path_gives_the_dispatchers_results_and_checks_its_arguments(g
                                                                                 garcia_orbit):
     import importlib
     from walkerlab.hybrid import core
+    from walkerlab.hybrid.kernel_addresses import KernelAddresses, addresses_of
     integrate_module = importlib.import_module("walkerlab.hybrid.integrate")
     x0 = np.array(garcia_orbit.z)
-    fast = wl.integrate(garcia, x0, 10.0)
-    assert "get_compile_result" in vars(garcia.rhs)          # the lookups are memoized
+    fast = wl.integrate(garcia, x0, 10.0, stm=True)
     run_core = integrate_module._run_core
-    try:
-        integrate_module._run_core = core.integrate_core      # numba's own dispatch
-        slow = wl.integrate(garcia, x0, 10.0)
+    try:                                                      # numba's own dispatch
+        integrate_module._run_core = lambda system, kernels, *args: core.integrate_core(
+            *kernels, *args)
+        slow = wl.integrate(garcia, x0, 10.0, stm=True)
     finally:
         integrate_module._run_core = run_core
-    assert np.array_equal(fast.x, slow.x) and fast.events.sequence() == slow.events.sequence()
+    assert np.array_equal(fast.x, slow.x) and np.array_equal(fast.stm, slow.stm)
+    assert fast.events.sequence() == slow.events.sequence()
+    # the addresses are worked out once per model, and again if its kernels change
+    kernels, _ = integrate_module._kernel_args(garcia)
+    first = addresses_of(garcia, kernels)
+    assert addresses_of(garcia, kernels) is first
+    assert np.array_equal(KernelAddresses(kernels).array, first)
+    @wl.kernels.jac_kernel
+    def another_jac(x, s, p, out):
+        out[:, :] = 0.0
+    changed = addresses_of(garcia, kernels[:1] + (another_jac,) + kernels[2:])
+    assert not np.array_equal(changed[1], first[1]) and np.array_equal(changed[0], first[0])
+    with pytest.raises(ValueError, match="9 kernels"):
+        KernelAddresses(kernels[:3])
     args = list(integrate_module._core_entry()[1])
-    assert sum(a is not None for a in args) == 20             # every array argument checked
+    assert len(args) == 20                                    # every array argument checked
     with pytest.raises(TypeError):                            # a wrong dtype goes to numba
-        run_core(*([None] * 9 + [np.zeros(3)] + [np.zeros(1)] * 19))
+        run_core(garcia, kernels, *([np.zeros(3)] + [np.zeros(1)] * 19))

@@ -9,12 +9,12 @@ import functools
 from typing import Iterable, Mapping
 
 import numpy as np
-from numba.core import types as nbtypes
 
 from ..errors import (EventError, IntegrationError, MaxStepsError, ModelError,
                       NonFiniteStateError, StepSizeError, ZenoError)
 from . import core
 from . import kernels as K
+from .kernel_addresses import addresses_of, integrate_core_by_address
 from .system import HybridSystem
 from .tableaus import tableau
 from .trajectory import EventLog, Trajectory
@@ -42,37 +42,33 @@ def _kernel_args(system: HybridSystem):
                system.event_grad_p or K.MISSING_EVENT_GRAD, system.reset,
                system.reset_jac or K.MISSING_RESET_JAC,
                system.reset_jac_p or K.MISSING_RESET_JAC)
-    for kernel in kernels:
-        K.memoize_compile_result(kernel)
-    return kernels + (caps,)
+    return kernels, caps
 
 
 @functools.cache
 def _core_entry():
-    """The compiled ``integrate_core`` (it has one explicit signature) and the dtype and
-    rank its array arguments must have."""
-    (signature,) = core.integrate_core.signatures
-    arrays = [(np.dtype(str(t.dtype)), t.ndim) if isinstance(t, nbtypes.Array) else None
-              for t in signature]
-    return core.integrate_core.overloads[signature].entry_point, arrays
+    """The machine code of ``integrate_core_by_address`` (it has one explicit signature) and
+    the dtype and rank its array arguments after the addresses must have."""
+    (signature,) = integrate_core_by_address.signatures
+    arrays = [(np.dtype(str(t.dtype)), t.ndim) for t in signature[1:]]
+    return integrate_core_by_address.overloads[signature].entry_point, arrays
 
 
-def _run_core(*args):
-    """``integrate_core(*args)``, calling its machine code directly.
+def _run_core(system: HybridSystem, kernels, *args):
+    """``integrate_core(*kernels, *args)``, calling machine code directly.
 
-    The dispatcher's own call works out numba types of all 29 arguments every time, which
-    for the nine kernels alone costs about 0.15 ms; the arguments' types are fixed here, so
-    they are only checked (and the dispatcher, which raises a TypeError on a mismatch, is
-    used if one does not fit).
+    numba's dispatch of a call works out the numba types of all 29 arguments, and converts
+    each of the nine kernels to a function value, in Python, every time. Instead the
+    kernels' addresses are worked out once per model (:func:`~walkerlab.hybrid.
+    kernel_addresses.addresses_of`) and the 20 arrays are only checked; an array that does
+    not fit goes to numba's own dispatch, which raises a TypeError.
     """
     entry, arrays = _core_entry()
     for value, expected in zip(args, arrays):
-        if expected is not None and not (isinstance(value, np.ndarray)
-                                         and value.dtype == expected[0]
-                                         and value.ndim == expected[1]
-                                         and value.flags.c_contiguous):
-            return core.integrate_core(*args)
-    return entry(*args)
+        if not (isinstance(value, np.ndarray) and value.dtype == expected[0]
+                and value.ndim == expected[1] and value.flags.c_contiguous):
+            return core.integrate_core(*kernels, *args)
+    return entry(addresses_of(system, kernels), *args)
 
 
 def _terminal_counts(system, terminal) -> np.ndarray:
@@ -199,7 +195,8 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     else:
         T0 = np.zeros((n, 0))
     k_state = T0.shape[1]
-    S0 = np.ascontiguousarray(np.hstack([T0, np.zeros((n, sp_idx.size))]))
+    S0 = (np.ascontiguousarray(np.hstack([T0, np.zeros((n, sp_idx.size))])) if sp_idx.size
+          else np.ascontiguousarray(T0))
     if t_eval is None:
         te = np.zeros(0)
     else:
@@ -237,7 +234,7 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         armed0 = np.asarray(armed, dtype=bool).astype(np.int64).ravel()
         if armed0.size != system.m:
             raise ModelError(f"armed must have one entry per event ({system.m}), got {armed0.size}")
-    out = _run_core(*_kernel_args(system), tab.A, tab.B, tab.C, tab.E, tab.E3,
+    out = _run_core(system, *_kernel_args(system), tab.A, tab.B, tab.C, tab.E, tab.E3,
                        tab.dense, tab.int_params(), x0v, s0v, pv, S0, fopts, iopts,
                        system.directions, _terminal_counts(system, terminal), sp_idx, te,
                        blank_until, armed0)

@@ -32,11 +32,8 @@ component of ``s`` into ``s_out``.
 
 from __future__ import annotations
 
-import functools
-
 import numba as nb
 from numba import types as T
-from numba.core.dispatcher import Dispatcher
 
 __all__ = [
     "RHS_SIGNATURE", "JAC_SIGNATURE", "EVENTS_SIGNATURE", "EVENT_GRAD_SIGNATURE",
@@ -87,45 +84,6 @@ reset_kernel = _compiler(RESET_SIGNATURE,
                          "Compile ``f(i, x, s, p, x_out, s_out)`` as the reset (jump) kernel.")
 reset_jac_kernel = _compiler(RESET_JAC_SIGNATURE,
                              "Compile ``f(i, x, s, p, out2d)`` as a reset-Jacobian kernel.")
-
-
-def memoize_compile_result(kernel) -> None:
-    """Remember where a kernel's machine code is, so that passing it to a jitted function
-    is cheap.
-
-    Each time a kernel is passed as a first-class function value, numba looks up its compiled
-    code by signature twice (``Dispatcher.get_compile_result``) and asks LLVM for the two
-    entry addresses (``CodeLibrary.get_pointer_to_function``); for the nine kernels of a
-    model that is most of the fixed cost of an ``integrate`` call. Compiled code and its
-    addresses never change once compiled, so both lookups are memoized on the kernel's own
-    dispatcher and code libraries (idempotent; objects that are not numba dispatchers are
-    left alone).
-    """
-    if not isinstance(kernel, Dispatcher) or "get_compile_result" in vars(kernel):
-        return
-    kernel.get_compile_result = _IdentityMemo(kernel.get_compile_result)
-    for result in kernel.overloads.values():
-        library = result.library
-        if "get_pointer_to_function" not in vars(library):
-            library.get_pointer_to_function = functools.cache(library.get_pointer_to_function)
-
-
-class _IdentityMemo:
-    """``f(sig)`` remembered by the identity of ``sig``: numba's signatures are interned, so
-    comparing by identity avoids hashing the signature's types, which costs as much as the
-    lookup. (A signature seen anew is simply looked up again.)"""
-
-    def __init__(self, f):
-        self._f = f
-        self._seen = {}
-
-    def __call__(self, sig):
-        hit = self._seen.get(id(sig))
-        if hit is not None and hit[0] is sig:
-            return hit[1]
-        result = self._f(sig)
-        self._seen[id(sig)] = (sig, result)
-        return result
 
 
 @jac_kernel

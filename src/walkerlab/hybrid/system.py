@@ -246,7 +246,7 @@ class HybridSystem:
                                  f"({', '.join(self.parameter_names)}), got {vec.size} values")
         for key, value in overrides.items():
             vec[self.parameter_index(key)] = float(value)
-        if not np.all(np.isfinite(vec)):
+        if not np.isfinite(vec).all():
             bad = [self.parameter_names[i] for i in np.flatnonzero(~np.isfinite(vec))]
             raise ModelError(f"parameters {bad} of model {self.name!r} are not finite")
         return np.ascontiguousarray(vec)
@@ -281,7 +281,7 @@ class HybridSystem:
         if vec.size != self.n:
             raise ModelError(f"model {self.name!r} has {self.n} states "
                              f"({', '.join(self.states)}), got {vec.size} values")
-        if not np.all(np.isfinite(vec)):
+        if not np.isfinite(vec).all():
             raise ModelError(f"initial state of model {self.name!r} is not finite: {vec}")
         return np.ascontiguousarray(vec)
 
