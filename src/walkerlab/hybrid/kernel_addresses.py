@@ -6,8 +6,9 @@ its two entry addresses, about half the fixed cost of an ``integrate`` call. Tho
 never change once a kernel is compiled, so :func:`kernel_addresses` works them out once per
 model (:func:`addresses_of`), and :func:`integrate_core_by_address` (compiled once, cached on disk) takes
 them as one ``int64`` array, rebuilds the function values in machine code and calls
-:func:`walkerlab.hybrid.core.integrate_core` with them: the same machine code on the same
-arguments, so the results are bit-identical.
+:func:`walkerlab.hybrid.core.integrate_core` with them — through its address as well, so this
+module's compiled code is a small trampoline that does not contain a second copy of the
+integrator: the same machine code on the same arguments, so the results are bit-identical.
 
 Caveat: an address is only valid while its kernel lives. :class:`KernelAddresses` therefore
 holds the kernels it was made from, and :func:`addresses_of` keeps one per model, for as long
@@ -53,15 +54,20 @@ def _function_value(typingctx, function_type, c_addr, py_addr, jit_addr):
 
 
 _CORE_SIGNATURE = core.integrate_core.nopython_signatures[0]
+#: ``integrate_core``'s own type as a first-class function: it is called through its address
+#: too, so that this module's machine code does not include (and load) a second copy of it
+_CORE_TYPE = types.FunctionType(_CORE_SIGNATURE)
 
 
 @nb.njit(_CORE_SIGNATURE.return_type(types.int64[:, ::1], *_CORE_SIGNATURE.args[9:]),
          cache=True)
 def integrate_core_by_address(ad, caps, A, B, C, E, E3, D, ip, x0, s0, p, S0, fopts, iopts,
                               directions, terminal, sp_idx, t_eval, blank_until, armed0):
-    """``integrate_core`` with its nine kernels given by :func:`kernel_addresses` (``ad``,
-    shape (9, 3)); the other arguments are ``integrate_core``'s, in its order."""
-    return core.integrate_core(
+    """``integrate_core`` with its nine kernels given by :class:`KernelAddresses` (``ad``,
+    shape (10, 3): the kernels, then ``integrate_core`` itself); the other arguments are
+    ``integrate_core``'s, in its order."""
+    integrate_core = _function_value(_CORE_TYPE, ad[9, 0], ad[9, 1], ad[9, 2])
+    return integrate_core(
         _function_value(_K0, ad[0, 0], ad[0, 1], ad[0, 2]),
         _function_value(_K1, ad[1, 0], ad[1, 1], ad[1, 2]),
         _function_value(_K2, ad[2, 0], ad[2, 1], ad[2, 2]),
@@ -75,10 +81,16 @@ def integrate_core_by_address(ad, caps, A, B, C, E, E3, D, ip, x0, s0, p, S0, fo
         sp_idx, t_eval, blank_until, armed0)
 
 
+def _core_addresses() -> tuple:
+    """``integrate_core``'s row of the address array: no C wrapper (it is only called
+    through its numba entry), the dispatcher, the entry of its one compiled signature."""
+    return (0, id(core.integrate_core), _get_jit_address(core.integrate_core, _CORE_SIGNATURE))
+
+
 class KernelAddresses:
-    """The addresses of nine kernels in ``integrate_core``'s order (``array``, int64, shape
-    (9, 3): C wrapper, Python object, numba entry), holding the kernels so that the addresses
-    stay valid. Making it compiles any kernel not yet compiled for its signature.
+    """The addresses of nine kernels in ``integrate_core``'s order, and of ``integrate_core``
+    itself (``array``, int64, shape (10, 3): C wrapper, Python object, numba entry), holding
+    the kernels so that the addresses stay valid (``integrate_core`` lives with its module). Making it compiles any kernel not yet compiled for its signature.
 
     Raises
     ------
@@ -95,11 +107,12 @@ class KernelAddresses:
         if len(kernels) != len(KERNEL_TYPES):
             raise ValueError(f"integrate_core takes {len(KERNEL_TYPES)} kernels, "
                              f"got {len(kernels)}")
-        array = np.zeros((len(kernels), 3), dtype=np.int64)
+        array = np.zeros((len(kernels) + 1, 3), dtype=np.int64)
         for row, (kernel, ftype) in enumerate(zip(kernels, KERNEL_TYPES)):
             sig = ftype.signature
             array[row] = (_get_wrapper_address(kernel, sig), id(kernel),
                           _get_jit_address(kernel, sig))
+        array[-1] = _core_addresses()
         self.kernels = kernels
         self.array = array
 
