@@ -75,3 +75,34 @@ def test_full_3d_model_walks_from_the_stable_passive_3d_gait():
     assert tr.occurrences["left_swing"] == 2
     free = w.section_coordinates()
     assert np.max(np.abs(tr.x[free] - x[free])) < 1e-2
+
+
+def test_unstable_comparison_is_on_paper6_gait_c_with_its_designed_law():
+    setup = paper7.unstable_setup()
+    lin = setup.gait.lin
+    assert np.max(np.abs(lin.open_loop_multipliers)) > 2                   # unstable
+    assert np.max(np.abs(lin.multipliers(setup.law))) < 1                  # the law stabilises it
+    assert setup.law.limit == paper7.paper6.LIMIT
+    mw = setup.muscle_walker
+    assert mw.default_parameters()[mw.parameter_index("gamma")] == setup.gait.parameters["gamma"]
+    with pytest.raises(KeyError, match="choose from"):
+        paper7.unstable_strides("no_muscles")
+
+
+def test_points_of_the_stored_unstable_slice_are_recomputed():
+    res = paper7.run("paper7-unstable")
+    for config in paper7.UNSTABLE_CONFIGS:
+        grid = np.array(res["strides"][config])
+        for i, j in ((5, 5), (4, 7)):
+            assert paper7.unstable_strides(config, res["du7"][i], res["du9"][j]) == grid[i, j]
+    # the control walks from the gait itself and from a small kick that the passive walker falls from
+    assert paper7.unstable_strides("controlled", 0.0, 0.005) == paper7.UNSTABLE_STRIDES
+    assert paper7.unstable_strides("passive", 0.0, 0.005) < paper7.UNSTABLE_STRIDES
+
+
+def test_one_slope_of_the_stored_slope_scan_is_recomputed():
+    res = paper7.run("paper7-slope-range")
+    k = int(np.argmin(np.abs(np.array(res["slopes"]) - 0.06)))
+    fresh = paper7.slope_range(slopes=(res["slopes"][k],))
+    for config in ("passive", "muscles"):
+        assert fresh["strides"][config][0] == res["strides"][config][k]

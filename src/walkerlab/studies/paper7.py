@@ -15,6 +15,15 @@ zero and its muscles at rest (``MusculoskeletalWalker.from_passive_state`` of
   foot-turn control of paper 6 (:func:`controller`), the local alternative to muscles, with
   the designed gain and with it scaled by 1e-2 and 1e-3 (:data:`CONTROL_SCALES`).
 
+On the stable gait the controlled walker's foot turn has little to do (its only slow
+multiplier is the torso's), so the comparison is repeated where the local control is meant
+to work: on paper 6's unstable gait ``C`` (:data:`UNSTABLE_GAIT`; 2D walker at slope 0.0402,
+leading multiplier 2.2), with the same perturbed starts for the passive walker, the passive
+walker under paper 6's designed foot-turn law, and the musculoskeletal walker at that slope
+with its muscles calibrated to that gait (:func:`unstable_slice`); the muscle variants tried
+there are :func:`muscle_variants`, and the slopes on which each walker keeps walking from the
+chapter's start are :func:`slope_range`.
+
 The full 3D model is run by :func:`gait_3d` from a stable gait of the passive 3D toe-line
 walker at a small hip half-width (:data:`HIP_3D`, :func:`passive_gait_3d`), embedded the
 same way; the stored 3D gait (hip half-width 0.05 m) is unstable.
@@ -29,6 +38,7 @@ from __future__ import annotations
 
 import sys
 from functools import lru_cache
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -45,12 +55,16 @@ from ..hybrid import core
 from ..hybrid.integrate import integrate
 from ..models import muscles as muscles_module
 from ..models import musculoskeletal as msk_module
-from ..models.walker import walker_3d
+from ..models.walker import walker_2d, walker_3d
 from ..sweep import grid, sweep
 from . import code_digest, paper6, run_study, study_main
 
 __all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passive_ranges", "muscles", "walker",
            "controller", "start_state", "strides_walked", "nominal_runs", "basin_slice",
+           "UNSTABLE_GAIT", "UNSTABLE_STRIDES", "UNSTABLE_CONFIGS", "unstable_setup",
+           "unstable_strides", "unstable_slice", "coexisting_gait", "MUSCLE_VARIANTS",
+           "muscle_variants",
+           "SLOPES", "slope_range",
            "HIP_3D", "passive_gait_3d", "walker_3d_muscles", "gait_3d", "STUDIES", "run", "main"]
 
 #: integrator tolerances of every run of the chapter
@@ -71,16 +85,18 @@ CONFIGS = ("passive", "muscles", "no_muscles") + tuple(CONTROL_SCALES)
 CONTROL_TARGET = 0.5
 
 
+def _stride_ranges(w, x) -> dict:
+    tr = integrate(w, x, 4.0, s0=w.consistent_discrete(x), terminal={"left_swing": 1},
+                   save_steps=True, rtol=1e-9, atol=1e-11)
+    return msk_module.joint_ranges(w, tr, ankle_margin=0.0)
+
+
 @lru_cache(maxsize=None)
 def passive_ranges() -> dict:
     """Joint ranges of one stride of the stored passive gait (the calibration of the
     muscles)."""
     gait = load_gait("2d_symmetric")
-    w = gait.walker()
-    x = np.array(gait.x, dtype=float)
-    tr = integrate(w, x, 4.0, s0=w.consistent_discrete(x), terminal={"left_swing": 1},
-                   save_steps=True, rtol=1e-9, atol=1e-11)
-    return msk_module.joint_ranges(w, tr, ankle_margin=0.0)
+    return _stride_ranges(gait.walker(), np.array(gait.x, dtype=float))
 
 
 def muscles(strength: float = 1.0) -> tuple:
@@ -128,14 +144,30 @@ def start_state(config: str, du7: float = 0.0, du9: float = 0.0) -> np.ndarray:
     """The stored passive gait's state on ``left_swing``, embedded in the configuration's
     model, with the thigh rates perturbed by ``du7`` (left, swinging) and ``du9`` (right,
     stance) rad/s."""
-    gait = load_gait("2d_symmetric")
     passive = _walker("passive")
-    x = np.array(gait.x, dtype=float)
-    x[passive.nq + passive.q_index(7)] += du7
-    x[passive.nq + passive.q_index(9)] += du9
+    x = _perturbed(passive, load_gait("2d_symmetric").x, du7, du9)
     if config == "passive" or config in CONTROL_SCALES:
         return x
     return walker(config).from_passive_state(x, passive)
+
+
+def _perturbed(passive, x, du7: float, du9: float) -> np.ndarray:
+    x = np.array(x, dtype=float)
+    x[passive.nq + passive.q_index(7)] += du7
+    x[passive.nq + passive.q_index(9)] += du9
+    return x
+
+
+def _strides(w, x0, max_strides: int, save_steps: bool = False):
+    """Strides (``left_swing`` events) walked from ``x0`` before a fall or ``max_strides``."""
+    tr = integrate(w, x0, 2.0 * max_strides, s0=w.consistent_discrete(x0),
+                   terminal={"fall": 1, "left_swing": max_strides}, raise_on_failure=False,
+                   save_steps=save_steps, **INTEGRATOR)
+    return int(tr.occurrences["left_swing"]), tr
+
+
+def _controlled_strides(cmap, law, x0, max_strides: int) -> int:
+    return int(simulate_control(cmap, x0[cmap.pmap.free], max_strides, law).u.size)
 
 
 def strides_walked(config: str, du7: float = 0.0, du9: float = 0.0,
@@ -159,15 +191,9 @@ def strides_walked(config: str, du7: float = 0.0, du9: float = 0.0,
                              "walkerlab.control.simulate_control(*controller()...) for its "
                              "trajectories")
         cmap, law = controller()
-        z0 = start_state(config, du7, du9)[cmap.pmap.free]
-        return int(simulate_control(cmap, z0, max_strides,
-                                    law.scaled(CONTROL_SCALES[config])).u.size)
-    w = walker(config)
-    x0 = start_state(config, du7, du9)
-    tr = integrate(w, x0, 2.0 * max_strides, s0=w.consistent_discrete(x0),
-                   terminal={"fall": 1, "left_swing": max_strides}, raise_on_failure=False,
-                   save_steps=save_steps, **INTEGRATOR)
-    n = int(tr.occurrences["left_swing"])
+        return _controlled_strides(cmap, law.scaled(CONTROL_SCALES[config]),
+                                   start_state(config, du7, du9), max_strides)
+    n, tr = _strides(walker(config), start_state(config, du7, du9), max_strides, save_steps)
     return (n, tr) if save_steps else n
 
 
@@ -197,6 +223,173 @@ def basin_slice(n: int = 13, span7: float = 1.0, span9: float = 1.5) -> dict:
         res = sweep(_point, grid(du7=du7, du9=du9), kwargs={"config": config},
                     executor="serial", name=f"paper7-basin-{config}")
         out["strides"][config] = res["strides"].astype(int)
+    return out
+
+
+# ---- the comparison on an unstable gait ---------------------------------------------------
+
+#: the unstable gait of the comparison: paper 6's gait ``C`` (the 2D walker's symmetric gait
+#: on the short unstable stretch near slope 0.040, leading multiplier 2.2), which paper 6's
+#: foot-turn law stabilises (chapter 05)
+UNSTABLE_GAIT = "C"
+#: strides after which a run from near the unstable gait counts as walking: longer than the
+#: passive walker's transient there (it falls after 13 strides from a kick of 0.005 rad/s)
+UNSTABLE_STRIDES = 30
+#: the models compared on the unstable gait
+UNSTABLE_CONFIGS = ("passive", "controlled", "muscles")
+
+
+@lru_cache(maxsize=None)
+def unstable_setup():
+    """The unstable gait and its three models.
+
+    Returns
+    -------
+    SimpleNamespace
+        ``gait`` (:func:`walkerlab.studies.paper6.controlled_gait` of :data:`UNSTABLE_GAIT`),
+        ``law`` (paper 6's design for it: its unstable multiplier moved to 0.3, turns limited
+        to ``paper6.LIMIT``), ``ranges`` (joint ranges of one stride of the gait) and
+        ``muscle_walker`` (the sagittal musculoskeletal walker at the gait's slope, its muscles
+        calibrated to those ranges as :func:`muscles` are to the stable gait's).
+    """
+    gait = paper6.controlled_gait(UNSTABLE_GAIT)
+    ranges = _stride_ranges(gait.walker, gait.x)
+    mw = msk_module.musculoskeletal_walker("2d", muscles=msk_module.walking_muscles(ranges),
+                                           **gait.parameters)
+    return SimpleNamespace(gait=gait, law=paper6.design(gait.lin, limit=paper6.LIMIT),
+                           ranges=ranges, muscle_walker=mw)
+
+
+def unstable_strides(config: str, du7: float = 0.0, du9: float = 0.0,
+                     max_strides: int = UNSTABLE_STRIDES) -> int:
+    """Strides walked from the unstable gait's state on ``left_swing`` with the thigh rates
+    perturbed by ``du7`` (left, swinging) and ``du9`` (right, stance) rad/s, by one of
+    :data:`UNSTABLE_CONFIGS`, before a fall or ``max_strides``."""
+    if config not in UNSTABLE_CONFIGS:
+        raise KeyError(f"unknown configuration {config!r}; choose from {list(UNSTABLE_CONFIGS)}")
+    setup = unstable_setup()
+    passive = setup.gait.walker
+    x0 = _perturbed(passive, setup.gait.x, du7, du9)
+    if config == "controlled":
+        return _controlled_strides(setup.gait.cmap, setup.law, x0, max_strides)
+    if config == "muscles":
+        return _strides(setup.muscle_walker, setup.muscle_walker.from_passive_state(x0, passive),
+                        max_strides)[0]
+    return _strides(passive, x0, max_strides)[0]
+
+
+def _unstable_point(config: str, du7: float, du9: float) -> dict:
+    return {"strides": unstable_strides(config, du7, du9)}
+
+
+def unstable_slice(n: int = 11, span7: float = 0.02, span9: float = 0.02) -> dict:
+    """:func:`unstable_strides` on an ``n × n`` grid of thigh-rate perturbations
+    (``du7`` within ``±span7``, ``du9`` within ``±span9`` rad/s; the control's reach is a
+    few hundredths), for every model of :data:`UNSTABLE_CONFIGS` (a sweep on local
+    processes per model).
+
+    Returns
+    -------
+    dict
+        ``du7``, ``du9``, ``strides`` (config -> n × n array, rows along ``du7``),
+        ``max_strides``, ``gamma`` (the gait's slope), ``multipliers`` (its open-loop
+        stride-map multipliers) and ``controlled_multipliers`` (predicted with the law).
+    """
+    setup = unstable_setup()
+    du7, du9 = np.linspace(-span7, span7, n), np.linspace(-span9, span9, n)
+    out = {"du7": du7, "du9": du9, "max_strides": UNSTABLE_STRIDES,
+           "gamma": setup.gait.parameters["gamma"],
+           "multipliers": setup.gait.lin.open_loop_multipliers,
+           "controlled_multipliers": setup.gait.lin.multipliers(setup.law), "strides": {}}
+    for config in UNSTABLE_CONFIGS:
+        res = sweep(_unstable_point, grid(du7=du7, du9=du9), kwargs={"config": config},
+                    name=f"paper7-unstable-{config}")
+        out["strides"][config] = res["strides"].astype(int)
+    return out
+
+
+@lru_cache(maxsize=None)
+def coexisting_gait(du7: float = -0.02, strides: int = 80) -> dict:
+    """The stable gait of the passive walker that coexists with the unstable gait at its
+    slope: the walk from the unstable gait with the swing thigh's rate perturbed by ``du7``
+    (rad/s, to the side of its stable manifold that does not fall) for ``strides`` strides,
+    then Newton shooting on the stride map.
+
+    Returns
+    -------
+    dict
+        ``z`` (the gait on the stride map), ``period`` and ``period_c`` (its and the unstable
+        gait's stride times, s), ``distance`` (max-norm distance between the two on the
+        section), ``leading`` (modulus of its largest multiplier).
+    """
+    setup = unstable_setup()
+    passive = setup.gait.walker
+    n, tr = _strides(passive, _perturbed(passive, setup.gait.x, du7, 0.0), strides)
+    if n < strides:
+        raise ModelError(f"the walk from du7 = {du7} fell after {n} strides: it does not "
+                         "reach the coexisting gait")
+    fmap = gaits.stride_map(passive, reference=np.array(setup.gait.x))
+    start = tr.events.x_after[tr.events.of("left_swing")][-1][fmap.free]
+    orbit = find_periodic_orbit(fmap, start)
+    z_c = np.array(setup.gait.x)[fmap.free]
+    return {"z": orbit.z, "period": float(orbit.evaluation.extra["time"]),
+            "period_c": float(fmap.evaluate(z_c).extra["time"]),
+            "distance": float(np.max(np.abs(orbit.z - z_c))),
+            "leading": float(np.max(np.abs(orbit.multipliers)))}
+
+
+#: muscle settings tried from the unstable gait's own state: name -> (muscles calibrated to
+#: the unstable gait or to the stable one, reflex gain, tonic drive of SOL)
+MUSCLE_VARIANTS = {"calibrated to gait C (the comparison's)": ("unstable", 80.0, 0.2),
+                   "reflex gain 40": ("unstable", 40.0, 0.2),
+                   "reflex gain 160": ("unstable", 160.0, 0.2),
+                   "no tonic SOL drive": ("unstable", 80.0, 0.0),
+                   "tonic SOL drive 0.4": ("unstable", 80.0, 0.4),
+                   "calibrated to the stable gait (the chapter's muscles)": ("stable", 80.0, 0.2)}
+
+
+def muscle_variants() -> dict:
+    """Strides walked from the unstable gait's unperturbed state by the musculoskeletal walker
+    with each muscle setting of :data:`MUSCLE_VARIANTS` (cap :data:`UNSTABLE_STRIDES`), and
+    the time of its fall (s; ``None`` if it kept walking)."""
+    setup = unstable_setup()
+    passive = setup.gait.walker
+    out = {}
+    for name, (calibration, gain, sol_tone) in MUSCLE_VARIANTS.items():
+        ranges = setup.ranges if calibration == "unstable" else passive_ranges()
+        mw = msk_module.musculoskeletal_walker(
+            "2d", muscles=msk_module.walking_muscles(ranges, gain=gain, sol_tone=sol_tone),
+            **setup.gait.parameters)
+        n, tr = _strides(mw, mw.from_passive_state(np.array(setup.gait.x), passive),
+                         UNSTABLE_STRIDES)
+        out[name] = {"strides": n, "fall_time": None if n == UNSTABLE_STRIDES else float(tr.t)}
+    return out
+
+
+#: slopes of :func:`slope_range`
+SLOPES = tuple(np.round(np.arange(0.030, 0.0901, 0.0025), 4))
+
+
+def slope_range(slopes=SLOPES, max_strides: int = UNSTABLE_STRIDES) -> dict:
+    """Strides walked at each slope from the chapter's start (the stored stable gait,
+    unperturbed) by the passive walker and by the musculoskeletal walker with the chapter's
+    muscles: on which slopes each keeps walking.
+
+    Returns
+    -------
+    dict
+        ``slopes``, ``strides`` (``passive`` / ``muscles`` -> one count per slope),
+        ``max_strides``.
+    """
+    x = np.array(load_gait("2d_symmetric").x, dtype=float)      # walker_2d's defaults
+    out = {"slopes": np.asarray(slopes, dtype=float), "max_strides": max_strides,
+           "strides": {"passive": [], "muscles": []}}
+    for gamma in slopes:
+        passive = walker_2d(gamma=float(gamma))
+        mw = msk_module.musculoskeletal_walker("2d", muscles=muscles(), gamma=float(gamma))
+        out["strides"]["passive"].append(_strides(passive, x, max_strides)[0])
+        out["strides"]["muscles"].append(
+            _strides(mw, mw.from_passive_state(x, passive), max_strides)[0])
     return out
 
 
@@ -281,6 +474,9 @@ STUDIES = {
     "paper7-nominal": (nominal_runs, {}),
     "paper7-basin": (basin_slice, {}),
     "paper7-gait-3d": (gait_3d, {}),
+    "paper7-unstable": (unstable_slice, {}),
+    "paper7-muscle-variants": (muscle_variants, {}),
+    "paper7-slope-range": (slope_range, {}),
 }
 
 
