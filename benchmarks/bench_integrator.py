@@ -8,6 +8,17 @@ events and resets, on two models:
   integration restarts; walkerlab applies the reset inside its loop);
 * the bouncing ball on a vibrating table over N impacts.
 
+walkerlab is timed twice in each case, with two event rules:
+
+* its default: every event function sampled at 4 points inside each step, with its time
+  derivative, so that two roots in one step and tangential (grazing) contact are found;
+* scipy's rule (``samples=1, detect_extrema=False``): the sign of each event function is
+  compared at the ends of each step only, as ``solve_ivp`` does. This is the like-for-like
+  comparison of the same algorithm; it can miss two roots inside one step, as scipy can.
+  Where it does not reach the default's events and final state (the bouncing ball: right
+  after an impact its guard starts at zero, and walkerlab arms it only once a sample has seen
+  it leave, which the step-end sample alone can miss), its time is not reported.
+
 Also measured: the numba compile time of a cold start (a subprocess with an empty cache)
 and the start-up of a second process with the cache warm.
 
@@ -35,6 +46,8 @@ import walkerlab as wl
 from walkerlab.models import bouncing_ball, period_one_orbits, simplest_walker
 
 RTOL, ATOL = 1e-10, 1e-12
+#: walkerlab's event rules timed (see the module docstring): name -> integrate() options
+EVENT_RULES = {"default": {}, "scipy_rule": {"samples": 1, "detect_extrema": False}}
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -129,30 +142,47 @@ def main(argv=None):
     n_sp = max(1, int(round(n * args.scipy_fraction)))
     cases = [
         ("simplest walker", "strides",
-         lambda m: wl.integrate(walker, z0, 40.0 * n, terminal={"heelstrike": n}, method=m,
-                                rtol=RTOL, atol=ATOL, save_steps=False),
+         lambda m, rule: wl.integrate(walker, z0, 40.0 * n, terminal={"heelstrike": n}, method=m,
+                                      rtol=RTOL, atol=ATOL, save_steps=False,
+                                      raise_on_failure=False, **rule),
          lambda m: garcia_scipy(z0, 0.009, n_sp, m)),
         ("bouncing ball", "impacts",
-         lambda m: wl.integrate(ball, xb, 10.0 * n, terminal={"impact": n}, method=m,
-                                rtol=RTOL, atol=ATOL, save_steps=False),
+         lambda m, rule: wl.integrate(ball, xb, 10.0 * n, terminal={"impact": n}, method=m,
+                                      rtol=RTOL, atol=ATOL, save_steps=False,
+                                      raise_on_failure=False, **rule),
          lambda m: ball_scipy(xb, (0.12, 3 * math.pi, 0.5, 9.81), n_sp, m)),
     ]
     for name, unit, ours, theirs in cases:
         for method, sp_method in (("dp5", "RK45"), ("dop853", "DOP853")):
-            ours(method)                                   # compile / warm up
-            t_ours, tr = best_of(lambda: ours(method), args.repeat)
+            timed = {}
+            for rule_name, rule in EVENT_RULES.items():
+                ours(method, rule)                          # compile / warm up
+                timed[rule_name] = best_of(lambda: ours(method, rule), args.repeat)
             t_sp, (t_end_sp, x_sp, nfev_sp) = best_of(lambda: theirs(sp_method), 1)
             t_sp_full = t_sp * n / n_sp
+            t_ours, tr = timed["default"]
+            t_rule, tr_rule = timed["scipy_rule"]
+            if tr.status != "terminal":
+                raise RuntimeError(f"{name} {method}: walkerlab's default run ended {tr.status!r}")
             diff = float(np.max(np.abs(tr.x - x_sp))) if n_sp == n else None
+            rule_diff = float(np.max(np.abs(tr.x - tr_rule.x)))
+            rule_ok = bool(tr_rule.status == "terminal" and rule_diff < 1e-9
+                           and tr.occurrences == tr_rule.occurrences)
             row = dict(model=name, method=method, scipy_method=sp_method, count=n, unit=unit,
                        walkerlab_s=t_ours, scipy_s=t_sp_full, scipy_measured_count=n_sp,
-                       ratio=t_sp_full / t_ours, walkerlab_rhs=tr.stats["rhs_evaluations"],
-                       scipy_rhs=int(nfev_sp * n / n_sp), final_state_difference=diff)
+                       ratio=t_sp_full / t_ours,
+                       walkerlab_scipy_rule_s=t_rule if rule_ok else None,
+                       ratio_scipy_rule=t_sp_full / t_rule if rule_ok else None,
+                       scipy_rule_status=tr_rule.status, scipy_rule_agrees=rule_ok,
+                       walkerlab_rhs=tr.stats["rhs_evaluations"], scipy_rhs=int(nfev_sp * n / n_sp),
+                       final_state_difference=diff)
             results["cases"].append(row)
+            rule_text = (f"{t_rule * 1e3:8.1f} ms -> {row['ratio_scipy_rule']:6.0f}x" if rule_ok else
+                         f"not the default's events (run ended {tr_rule.status!r})")
             print(f"{name:16s} {method:7s} {n} {unit}: walkerlab {t_ours * 1e3:8.1f} ms, "
-                  f"scipy {sp_method} {t_sp_full:8.2f} s -> {row['ratio']:6.0f}x "
-                  f"(RHS {row['walkerlab_rhs']} vs {row['scipy_rhs']}, "
-                  f"final-state difference {diff})")
+                  f"scipy {sp_method} {t_sp_full:8.2f} s -> {row['ratio']:6.0f}x; walkerlab with "
+                  f"scipy's event rule {rule_text} (RHS {row['walkerlab_rhs']} vs "
+                  f"{row['scipy_rhs']}, final-state difference {diff})")
 
     with tempfile.TemporaryDirectory(prefix="walkerlab-numba-") as cache:
         cold_wall, cold_inner = startup(cache)
