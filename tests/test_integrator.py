@@ -272,3 +272,16 @@ def test_fast_call_path_gives_the_dispatchers_results_and_checks_its_arguments(g
     assert len(args) == 20                                    # every array argument checked
     with pytest.raises(TypeError):                            # a wrong dtype goes to numba
         run_core(garcia, kernels, *([np.zeros(3)] + [np.zeros(1)] * 19))
+
+def test_trajectory_fast_constructor_needs_every_field(garcia, garcia_orbit):
+    from dataclasses import fields
+    from walkerlab.hybrid.trajectory import Trajectory
+    tr = wl.integrate(garcia, np.array(garcia_orbit.z), 1.0)
+    values = {f.name: getattr(tr, f.name) for f in fields(Trajectory)}
+    copy = Trajectory.from_fields(**values)
+    assert all(getattr(copy, k) is v for k, v in values.items())
+    with pytest.raises(AttributeError):                       # still frozen
+        copy.t = 0.0
+    del values["stats"]
+    with pytest.raises(TypeError, match="missing"):
+        Trajectory.from_fields(**values)

@@ -6,6 +6,7 @@ See :mod:`walkerlab.hybrid.core` for the algorithm and its guarantees.
 from __future__ import annotations
 
 import functools
+import math
 from typing import Iterable, Mapping
 
 import numpy as np
@@ -21,6 +22,7 @@ from .trajectory import EventLog, Trajectory
 
 __all__ = ["integrate"]
 
+_EPS = float(np.finfo(float).eps)
 _STATUS_NAMES = {core.STATUS_END: "end", core.STATUS_TERMINAL: "terminal",
                  core.STATUS_MAX_STEPS: "max_steps", core.STATUS_STEP_TOO_SMALL: "step_too_small",
                  core.STATUS_ZENO: "zeno", core.STATUS_MAX_EVENTS: "max_events",
@@ -175,8 +177,9 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     x0v = system.state_vector(x0)
     s0v = system.discrete_vector(s0)
     pv = system.parameter_vector(p)
-    t0, t_end = (0.0, float(t_span)) if np.ndim(t_span) == 0 else map(float, t_span)
-    if not (np.isfinite(t0) and np.isfinite(t_end) and t_end > t0):
+    t0, t_end = ((0.0, float(t_span)) if isinstance(t_span, (float, int)) or np.ndim(t_span) == 0
+                 else map(float, t_span))
+    if not (math.isfinite(t0) and math.isfinite(t_end) and t_end > t0):
         raise ModelError(f"t_span must advance: got t0={t0}, t_end={t_end}")
     if not (rtol > 0 and atol > 0):
         raise ModelError(f"rtol and atol must be positive, got {rtol}, {atol}")
@@ -204,7 +207,7 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         if np.any(np.diff(te) < 0) or (te.size and (te[0] < t0 or te[-1] > t_end)):
             raise ModelError("t_eval must be increasing and inside t_span")
     if time_tol is None:
-        time_tol = 4.0 * np.finfo(float).eps * max(1.0, abs(t0), abs(t_end))
+        time_tol = 4.0 * _EPS * max(1.0, abs(t0), abs(t_end))
     fopts = np.zeros(core.N_FOPTS)
     fopts[core.F_RTOL] = rtol
     fopts[core.F_ATOL] = atol
@@ -246,7 +249,7 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     for i, name in enumerate(names):
         closest[name] = ((float(clear_v[i]), float(clear_t[i]), clear_x[i].copy())
                          if np.isfinite(clear_v[i]) else (np.inf, np.nan, None))
-    traj = Trajectory(
+    traj = Trajectory.from_fields(
         system=system, status=_STATUS_NAMES[int(status)], t0=t0, t=float(t), x0=x0v, x=x,
         s0=s0v, s=s, p=pv,
         events=EventLog(names, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr),

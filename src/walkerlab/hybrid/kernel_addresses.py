@@ -118,8 +118,8 @@ class KernelAddresses:
 
     def matches(self, kernels) -> bool:
         """Whether these addresses are those of ``kernels`` (the same objects)."""
-        return len(kernels) == len(self.kernels) and all(
-            a is b for a, b in zip(kernels, self.kernels))
+        # tuple equality compares identity first, and numba dispatchers compare by identity
+        return tuple(kernels) == self.kernels
 
 
 _BY_OWNER = weakref.WeakKeyDictionary()

@@ -272,7 +272,7 @@ class HybridSystem:
 
     def state_vector(self, x: Mapping[str, float] | Iterable[float]) -> np.ndarray:
         """Return a state vector from a full array or a mapping of names (others zero)."""
-        if isinstance(x, Mapping):
+        if not isinstance(x, (np.ndarray, list, tuple)) and isinstance(x, Mapping):
             vec = np.zeros(self.n)
             for key, value in x.items():
                 vec[self.state_index(key)] = float(value)

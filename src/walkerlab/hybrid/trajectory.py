@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -154,6 +154,22 @@ class Trajectory:
     armed: np.ndarray
     stats: dict = field(default_factory=dict)
 
+    @classmethod
+    def from_fields(cls, **fields) -> "Trajectory":
+        """The integrator's constructor: every field by name, set in one step.
+
+        The generated ``__init__`` of a frozen dataclass sets its 25 fields one by one through
+        ``object.__setattr__``, about 10 µs, a tenth of a short run's fixed cost; this sets
+        the instance dictionary at once. All fields must be given.
+        """
+        missing = cls._FIELDS.difference(fields)
+        if missing or len(fields) != len(cls._FIELDS):
+            raise TypeError(f"Trajectory.from_fields needs exactly the fields "
+                            f"{sorted(cls._FIELDS)}; missing {sorted(missing)}")
+        traj = object.__new__(cls)
+        traj.__dict__.update(fields)
+        return traj
+
     def component(self, name: str) -> np.ndarray:
         """The step-point time series of one state component, by name."""
         return self.steps_x[:, self.system.state_index(name)]
@@ -161,3 +177,6 @@ class Trajectory:
     def __repr__(self) -> str:
         return (f"Trajectory({self.system.name}, status={self.status!r}, t={self.t0:g}->"
                 f"{self.t:g}, events={len(self.events)}, steps={self.stats.get('accepted')})")
+
+
+Trajectory._FIELDS = frozenset(f.name for f in fields(Trajectory))
