@@ -43,7 +43,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numba as nb
@@ -581,11 +581,15 @@ class Case:
     t_span: tuple
     tol: dict
     options: dict
+    _integrator: object = field(default=None, repr=False, compare=False)
 
     def walkerlab(self):
-        """The walkerlab run (a Trajectory)."""
-        return wl.integrate(self.system, self.x0, self.t_span, s0=self.s0, save_steps=False,
-                            **self.tol, **self.options)
+        """The walkerlab run (a Trajectory), through a prepared :class:`walkerlab.Integrator`
+        (built on first use), as the C side's argument buffers are prepared once."""
+        if self._integrator is None:
+            self._integrator = wl.Integrator(self.system, save_steps=False, **self.tol,
+                                             **self.options)
+        return self._integrator.run(self.x0, self.t_span, s0=self.s0)
 
     def c(self, cref: CReference) -> CRun:
         """The C reference run."""

@@ -285,3 +285,23 @@ def test_trajectory_fast_constructor_needs_every_field(garcia, garcia_orbit):
     del values["stats"]
     with pytest.raises(TypeError, match="missing"):
         Trajectory.from_fields(**values)
+
+
+def test_prepared_integrator_gives_integrates_results_run_after_run(garcia, garcia_orbit):
+    x0 = np.array(garcia_orbit.z)
+    options = dict(terminal={"heelstrike": 2}, stm=True, rtol=1e-9, atol=1e-11)
+    prepared = wl.Integrator(garcia, **options)
+    once = wl.integrate(garcia, x0, 10.0, **options)
+    for _ in range(2):                        # nothing of one run leaks into the next
+        again = prepared.run(x0, 10.0)
+        assert np.array_equal(again.x, once.x) and np.array_equal(again.stm, once.stm)
+        assert again.events.sequence() == once.events.sequence()
+        again.stm[:] = 0.0                    # the caller's arrays are its own
+    shifted = prepared.run(x0, (1.0, 11.0))
+    assert shifted.t0 == 1.0 and np.allclose(shifted.x, once.x, rtol=0, atol=1e-12)
+    with pytest.raises(TypeError, match="unknown integrator options"):
+        wl.Integrator(garcia, rtoll=1e-9)
+    with pytest.raises(wl.ModelError, match="rtol and atol"):
+        wl.Integrator(garcia, rtol=0.0)
+    with pytest.raises(wl.ModelError, match="t_span must advance"):
+        prepared.run(x0, -1.0)

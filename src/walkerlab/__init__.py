@@ -25,8 +25,8 @@ from .claims import ClaimRecorder
 from .errors import (ClaimError, ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
                      SectionError, StepSizeError, WalkerlabError, ZenoError)
-from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Parameter, Trajectory,
-                     integrate)
+from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Integrator, Parameter,
+                     Trajectory, integrate)
 from .hybrid import kernels
 
 __version__ = "0.1.0"
@@ -39,7 +39,7 @@ __all__ = [
     "GrazingCircleMap", "ImpactDiscontinuityMapping", "fit_invariant_curve",
     "fit_rotation_curve", "locate_grazing", "rotation_number", "square_root_map",
     "square_root_map_scan", "stroboscopic_samples", "Event", "EventError", "EventLog",
-    "EventRecord", "HybridSystem", "IntegrationError", "LyapunovSpectrum", "Map",
+    "EventRecord", "HybridSystem", "IntegrationError", "Integrator", "LyapunovSpectrum", "Map",
     "MapEvaluation", "MaxStepsError", "ModelError", "NonFiniteStateError", "Parameter",
     "PeriodicOrbit", "PoincareMap", "SectionError", "StepSizeError", "Trajectory",
     "WalkerlabError", "ZenoError", "claims", "continuation", "control", "errors",

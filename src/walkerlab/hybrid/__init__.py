@@ -1,8 +1,8 @@
 """Hybrid systems: model definition, kernels, and the integrator."""
 
-from .integrate import integrate
+from .integrate import Integrator, integrate
 from .system import Event, HybridSystem, Parameter
 from .trajectory import EventLog, EventRecord, Trajectory
 
-__all__ = ["Event", "EventLog", "EventRecord", "HybridSystem", "Parameter", "Trajectory",
-           "integrate"]
+__all__ = ["Event", "EventLog", "EventRecord", "HybridSystem", "Integrator", "Parameter",
+           "Trajectory", "integrate"]

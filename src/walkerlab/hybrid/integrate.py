@@ -20,7 +20,7 @@ from .system import HybridSystem
 from .tableaus import tableau
 from .trajectory import EventLog, Trajectory
 
-__all__ = ["integrate"]
+__all__ = ["Integrator", "integrate"]
 
 _EPS = float(np.finfo(float).eps)
 _STATUS_NAMES = {core.STATUS_END: "end", core.STATUS_TERMINAL: "terminal",
@@ -86,6 +86,188 @@ def _terminal_counts(system, terminal) -> np.ndarray:
             raise ModelError(f"terminal count of event {name!r} must be >= 1, got {count}")
         counts[system.event_index(name)] = int(count)
     return counts
+
+
+_OPTION_DEFAULTS = dict(
+    method="dp5", rtol=1e-10, atol=1e-12, terminal=None, stm=False, tangent=None,
+    param_sensitivity=(), max_step=np.inf, first_step=None, event_tol=1e-10, time_tol=None,
+    simultaneous_tol=1e-11, samples=4, detect_extrema=True, max_steps=1_000_000,
+    max_events=1_000_000, zeno_dt=1e-9, zeno_count=1000, save_steps=True,
+    raise_on_failure=True)
+
+
+class Integrator:
+    """A model with its integration options fixed, to be run from many starts.
+
+    ``Integrator(system, **options).run(x0, t_span, ...)`` is ``integrate(system, x0, t_span,
+    ..., **options)``, with the same results, but the options are checked and turned into the
+    integrator's arrays once, so that repeated short runs (Poincaré-map evaluations, sweeps)
+    pay less of ``integrate``'s fixed cost. ``integrate`` itself is this class used once.
+
+    Parameters
+    ----------
+    system : HybridSystem
+    **options
+        Any of :func:`integrate`'s options except the per-run ``s0``, ``p``, ``t_eval``,
+        ``blank`` and ``armed`` (which :meth:`run` takes), with the same defaults.
+
+    Raises
+    ------
+    ModelError
+        Bad options (tolerances, samples, sensitivity names, tangent shape, terminal events).
+    TypeError
+        An option :func:`integrate` does not have.
+    """
+
+    def __init__(self, system: HybridSystem, **options):
+        unknown = set(options) - set(_OPTION_DEFAULTS)
+        if unknown:
+            raise TypeError(f"unknown integrator options {sorted(unknown)}; the options are "
+                            f"{', '.join(_OPTION_DEFAULTS)}")
+        o = dict(_OPTION_DEFAULTS, **options)
+        if not (o["rtol"] > 0 and o["atol"] > 0):
+            raise ModelError(f"rtol and atol must be positive, got {o['rtol']}, {o['atol']}")
+        if o["samples"] < 1:
+            raise ModelError(f"samples must be >= 1, got {o['samples']}")
+        self.system = system
+        self.options = o
+        self._tab = tableau(o["method"])
+        n = system.n
+        self._sens_names = tuple(o["param_sensitivity"])
+        self._sp_idx = np.array([system.parameter_index(q) for q in self._sens_names],
+                                dtype=np.int64)
+        if o["tangent"] is not None:
+            T0 = np.array(o["tangent"], dtype=np.float64)
+            if T0.ndim != 2 or T0.shape[0] != n:
+                raise ModelError(f"tangent must have shape ({n}, k), got {T0.shape}")
+        elif o["stm"]:
+            T0 = np.eye(n)
+        else:
+            T0 = np.zeros((n, 0))
+        self._k_state = T0.shape[1]
+        self._S0 = np.ascontiguousarray(np.hstack([T0, np.zeros((n, self._sp_idx.size))]))
+        fopts = np.zeros(core.N_FOPTS)
+        fopts[core.F_RTOL] = o["rtol"]
+        fopts[core.F_ATOL] = o["atol"]
+        fopts[core.F_H0] = o["first_step"] if o["first_step"] else 0.0
+        fopts[core.F_HMAX] = o["max_step"]
+        fopts[core.F_EVENT_TOL] = o["event_tol"]
+        fopts[core.F_SIMUL_TOL] = o["simultaneous_tol"]
+        fopts[core.F_ZENO_DT] = o["zeno_dt"]
+        self._fopts = fopts
+        iopts = np.zeros(core.N_IOPTS, dtype=np.int64)
+        iopts[core.I_MAX_STEPS] = o["max_steps"]
+        iopts[core.I_MAX_EVENTS] = o["max_events"]
+        iopts[core.I_ZENO_COUNT] = o["zeno_count"]
+        iopts[core.I_SAMPLES] = o["samples"]
+        iopts[core.I_KSTATE] = self._k_state
+        iopts[core.I_SAVE_STEPS] = bool(o["save_steps"])
+        iopts[core.I_EXTREMA] = bool(o["detect_extrema"])
+        self._iopts = iopts
+        self._terminal = _terminal_counts(system, o["terminal"])
+        self._kernels, self._caps = _kernel_args(system)
+        self._fixed = (self._tab.A, self._tab.B, self._tab.C, self._tab.E, self._tab.E3,
+                       self._tab.dense, self._tab.int_params())
+        self._directions = system.directions
+        self._names = system.event_names
+
+    def run(self, x0, t_span, *, s0=None, p=None, t_eval=None,
+            blank: Mapping[str, float] | None = None, armed=None) -> Trajectory:
+        """One integration from ``x0`` over ``t_span`` (arguments as in :func:`integrate`).
+
+        Raises
+        ------
+        ModelError, IntegrationError
+            As :func:`integrate`.
+        """
+        system, o = self.system, self.options
+        x0v = system.state_vector(x0)
+        s0v = system.discrete_vector(s0)
+        pv = system.parameter_vector(p)
+        t0, t_end = ((0.0, float(t_span)) if isinstance(t_span, (float, int))
+                     or np.ndim(t_span) == 0 else map(float, t_span))
+        if not (math.isfinite(t0) and math.isfinite(t_end) and t_end > t0):
+            raise ModelError(f"t_span must advance: got t0={t0}, t_end={t_end}")
+        if t_eval is None:
+            te = np.zeros(0)
+        else:
+            te = np.ascontiguousarray(np.atleast_1d(np.asarray(t_eval, dtype=np.float64)))
+            if np.any(np.diff(te) < 0) or (te.size and (te[0] < t0 or te[-1] > t_end)):
+                raise ModelError("t_eval must be increasing and inside t_span")
+        time_tol = o["time_tol"]
+        if time_tol is None:
+            time_tol = 4.0 * _EPS * max(1.0, abs(t0), abs(t_end))
+        fopts = self._fopts.copy()
+        fopts[core.F_TIME_TOL] = time_tol
+        fopts[core.F_T0] = t0
+        fopts[core.F_TEND] = t_end
+        m = system.m
+        blank_until = np.full(m, -np.inf)
+        for name, duration in (blank or {}).items():
+            blank_until[system.event_index(name)] = t0 + float(duration)
+        if armed is None:
+            armed0 = np.full(m, -1, dtype=np.int64)
+        else:
+            armed0 = np.asarray(armed, dtype=bool).astype(np.int64).ravel()
+            if armed0.size != m:
+                raise ModelError(f"armed must have one entry per event ({m}), got {armed0.size}")
+        out = _run_core(system, self._kernels, self._caps, *self._fixed, x0v, s0v, pv,
+                        self._S0.copy(), fopts, self._iopts, self._directions,
+                        self._terminal, self._sp_idx, te, blank_until, armed0)
+        return self._trajectory(out, t0, x0v, s0v, pv, te)
+
+    def _trajectory(self, out, t0, x0v, s0v, pv, te) -> Trajectory:
+        system, o, names, k_state = self.system, self.options, self._names, self._k_state
+        sp_idx = self._sp_idx
+        (status, info, t, x, s, S, S_pre, occ, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr,
+         st_t, st_x, st_s, out_x, out_s, clear_v, clear_t, clear_x, armed_end) = out
+        have_sens = S.shape[1] > 0
+        closest = {}
+        for i, name in enumerate(names):
+            closest[name] = ((float(clear_v[i]), float(clear_t[i]), clear_x[i].copy())
+                             if np.isfinite(clear_v[i]) else (np.inf, np.nan, None))
+        traj = Trajectory.from_fields(
+            system=system, status=_STATUS_NAMES[int(status)], t0=t0, t=float(t), x0=x0v, x=x,
+            s0=s0v, s=s, p=pv,
+            events=EventLog(names, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr),
+            steps_t=st_t, steps_x=st_x, steps_s=st_s,
+            t_eval=te[: out_x.shape[0]], x_eval=out_x, s_eval=out_s,
+            stm=S[:, :k_state] if have_sens and k_state else None,
+            param_sensitivity=S[:, k_state:] if have_sens and sp_idx.size else None,
+            stm_before_last_event=(S_pre[:, :k_state] if have_sens and k_state and ev_t.size
+                                   else None),
+            param_sensitivity_before_last_event=(S_pre[:, k_state:] if have_sens and sp_idx.size
+                                                 and ev_t.size else None),
+            sensitivity_params=self._sens_names,
+            occurrences={name: int(occ[i]) for i, name in enumerate(names)},
+            closest_approach=closest, armed=armed_end.astype(bool),
+            stats=dict(steps=int(info[core.N_STEPS]), accepted=int(info[core.N_ACCEPTED]),
+                       rejected=int(info[core.N_REJECTED]),
+                       rhs_evaluations=int(info[core.N_RHS]), events=int(info[core.N_EVENTS])))
+        if status >= 0 or not o["raise_on_failure"]:
+            return traj
+        where = f"model {system.name!r} at t = {t:.17g}"
+        if status == core.STATUS_ZENO:
+            ev = names[int(info[core.N_ERR_EVENT])]
+            raise ZenoError(f"{where}: event {ev!r} chatters (a Zeno sequence): its bounces "
+                            f"fell below event_tol={o['event_tol']:g} or {o['zeno_count']} "
+                            f"consecutive events came less than {o['zeno_dt']:g} apart. Add a "
+                            "rule that ends the sequence (e.g. a resting contact below an impact "
+                            "speed), or lower event_tol.", traj)
+        if status == core.STATUS_STEP_TOO_SMALL:
+            raise StepSizeError(f"{where}: the step size fell below the time resolution; the "
+                                "vector field is singular or extremely stiff there, or rtol/atol "
+                                "are unattainable.", traj)
+        if status == core.STATUS_MAX_STEPS:
+            raise MaxStepsError(f"{where}: more than max_steps={o['max_steps']} steps; raise "
+                                "max_steps or shorten t_span.", traj)
+        if status == core.STATUS_MAX_EVENTS:
+            raise EventError(f"{where}: more than max_events={o['max_events']} events; raise "
+                             "max_events or shorten t_span.", traj)
+        if status == core.STATUS_NONFINITE:
+            raise NonFiniteStateError(f"{where}: the state became NaN or infinite; check the "
+                                      "vector field near this state (traj.x).", traj)
+        raise IntegrationError(f"{where}: integration failed with status {status}", traj)
 
 
 def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str = "dp5",
@@ -173,119 +355,16 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     IntegrationError
         Its subclasses StepSizeError, MaxStepsError, NonFiniteStateError, EventError,
         ZenoError; the partial trajectory is attached as ``error.trajectory``.
-    """
-    x0v = system.state_vector(x0)
-    s0v = system.discrete_vector(s0)
-    pv = system.parameter_vector(p)
-    t0, t_end = ((0.0, float(t_span)) if isinstance(t_span, (float, int)) or np.ndim(t_span) == 0
-                 else map(float, t_span))
-    if not (math.isfinite(t0) and math.isfinite(t_end) and t_end > t0):
-        raise ModelError(f"t_span must advance: got t0={t0}, t_end={t_end}")
-    if not (rtol > 0 and atol > 0):
-        raise ModelError(f"rtol and atol must be positive, got {rtol}, {atol}")
-    if samples < 1:
-        raise ModelError(f"samples must be >= 1, got {samples}")
-    tab = tableau(method)
-    n = system.n
-    sens_names = tuple(param_sensitivity)
-    sp_idx = np.array([system.parameter_index(q) for q in sens_names], dtype=np.int64)
-    if tangent is not None:
-        T0 = np.array(tangent, dtype=np.float64)
-        if T0.ndim != 2 or T0.shape[0] != n:
-            raise ModelError(f"tangent must have shape ({n}, k), got {T0.shape}")
-    elif stm:
-        T0 = np.eye(n)
-    else:
-        T0 = np.zeros((n, 0))
-    k_state = T0.shape[1]
-    S0 = (np.ascontiguousarray(np.hstack([T0, np.zeros((n, sp_idx.size))])) if sp_idx.size
-          else np.ascontiguousarray(T0))
-    if t_eval is None:
-        te = np.zeros(0)
-    else:
-        te = np.ascontiguousarray(np.atleast_1d(np.asarray(t_eval, dtype=np.float64)))
-        if np.any(np.diff(te) < 0) or (te.size and (te[0] < t0 or te[-1] > t_end)):
-            raise ModelError("t_eval must be increasing and inside t_span")
-    if time_tol is None:
-        time_tol = 4.0 * _EPS * max(1.0, abs(t0), abs(t_end))
-    fopts = np.zeros(core.N_FOPTS)
-    fopts[core.F_RTOL] = rtol
-    fopts[core.F_ATOL] = atol
-    fopts[core.F_H0] = first_step if first_step else 0.0
-    fopts[core.F_HMAX] = max_step
-    fopts[core.F_EVENT_TOL] = event_tol
-    fopts[core.F_TIME_TOL] = time_tol
-    fopts[core.F_SIMUL_TOL] = simultaneous_tol
-    fopts[core.F_ZENO_DT] = zeno_dt
-    fopts[core.F_T0] = t0
-    fopts[core.F_TEND] = t_end
-    iopts = np.zeros(core.N_IOPTS, dtype=np.int64)
-    iopts[core.I_MAX_STEPS] = max_steps
-    iopts[core.I_MAX_EVENTS] = max_events
-    iopts[core.I_ZENO_COUNT] = zeno_count
-    iopts[core.I_SAMPLES] = samples
-    iopts[core.I_KSTATE] = k_state
-    iopts[core.I_SAVE_STEPS] = bool(save_steps)
-    iopts[core.I_EXTREMA] = bool(detect_extrema)
 
-    blank_until = np.full(system.m, -np.inf)
-    for name, duration in (blank or {}).items():
-        blank_until[system.event_index(name)] = t0 + float(duration)
-    if armed is None:
-        armed0 = np.full(system.m, -1, dtype=np.int64)
-    else:
-        armed0 = np.asarray(armed, dtype=bool).astype(np.int64).ravel()
-        if armed0.size != system.m:
-            raise ModelError(f"armed must have one entry per event ({system.m}), got {armed0.size}")
-    out = _run_core(system, *_kernel_args(system), tab.A, tab.B, tab.C, tab.E, tab.E3,
-                       tab.dense, tab.int_params(), x0v, s0v, pv, S0, fopts, iopts,
-                       system.directions, _terminal_counts(system, terminal), sp_idx, te,
-                       blank_until, armed0)
-    (status, info, t, x, s, S, S_pre, occ, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr,
-     st_t, st_x, st_s, out_x, out_s, clear_v, clear_t, clear_x, armed_end) = out
-    names = system.event_names
-    have_sens = S.shape[1] > 0
-    closest = {}
-    for i, name in enumerate(names):
-        closest[name] = ((float(clear_v[i]), float(clear_t[i]), clear_x[i].copy())
-                         if np.isfinite(clear_v[i]) else (np.inf, np.nan, None))
-    traj = Trajectory.from_fields(
-        system=system, status=_STATUS_NAMES[int(status)], t0=t0, t=float(t), x0=x0v, x=x,
-        s0=s0v, s=s, p=pv,
-        events=EventLog(names, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr),
-        steps_t=st_t, steps_x=st_x, steps_s=st_s,
-        t_eval=te[: out_x.shape[0]], x_eval=out_x, s_eval=out_s,
-        stm=S[:, :k_state] if have_sens and k_state else None,
-        param_sensitivity=S[:, k_state:] if have_sens and sp_idx.size else None,
-        stm_before_last_event=S_pre[:, :k_state] if have_sens and k_state and ev_t.size else None,
-        param_sensitivity_before_last_event=(S_pre[:, k_state:] if have_sens and sp_idx.size
-                                             and ev_t.size else None),
-        sensitivity_params=sens_names,
-        occurrences={name: int(occ[i]) for i, name in enumerate(names)},
-        closest_approach=closest, armed=armed_end.astype(bool),
-        stats=dict(steps=int(info[core.N_STEPS]), accepted=int(info[core.N_ACCEPTED]),
-                   rejected=int(info[core.N_REJECTED]), rhs_evaluations=int(info[core.N_RHS]),
-                   events=int(info[core.N_EVENTS])))
-    if status >= 0 or not raise_on_failure:
-        return traj
-    where = f"model {system.name!r} at t = {t:.17g}"
-    if status == core.STATUS_ZENO:
-        ev = names[int(info[core.N_ERR_EVENT])]
-        raise ZenoError(f"{where}: event {ev!r} chatters (a Zeno sequence): its bounces fell "
-                        f"below event_tol={event_tol:g} or {zeno_count} consecutive events came "
-                        f"less than {zeno_dt:g} apart. Add a rule that ends the sequence (e.g. "
-                        "a resting contact below an impact speed), or lower event_tol.", traj)
-    if status == core.STATUS_STEP_TOO_SMALL:
-        raise StepSizeError(f"{where}: the step size fell below the time resolution; the "
-                            "vector field is singular or extremely stiff there, or rtol/atol "
-                            "are unattainable.", traj)
-    if status == core.STATUS_MAX_STEPS:
-        raise MaxStepsError(f"{where}: more than max_steps={max_steps} steps; raise max_steps "
-                            "or shorten t_span.", traj)
-    if status == core.STATUS_MAX_EVENTS:
-        raise EventError(f"{where}: more than max_events={max_events} events; raise "
-                         "max_events or shorten t_span.", traj)
-    if status == core.STATUS_NONFINITE:
-        raise NonFiniteStateError(f"{where}: the state became NaN or infinite; check the "
-                                  "vector field near this state (traj.x).", traj)
-    raise IntegrationError(f"{where}: integration failed with status {status}", traj)
+    See Also
+    --------
+    Integrator : the same with the options prepared once, for many short runs.
+    """
+    return Integrator(
+        system, method=method, rtol=rtol, atol=atol, terminal=terminal, stm=stm,
+        tangent=tangent, param_sensitivity=param_sensitivity, max_step=max_step,
+        first_step=first_step, event_tol=event_tol, time_tol=time_tol,
+        simultaneous_tol=simultaneous_tol, samples=samples, detect_extrema=detect_extrema,
+        max_steps=max_steps, max_events=max_events, zeno_dt=zeno_dt, zeno_count=zeno_count,
+        save_steps=save_steps, raise_on_failure=raise_on_failure,
+    ).run(x0, t_span, s0=s0, p=p, t_eval=t_eval, blank=blank, armed=armed)

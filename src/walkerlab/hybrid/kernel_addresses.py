@@ -3,8 +3,8 @@
 A jitted function that takes first-class functions has numba convert each of them in Python
 on every call: for each of a model's nine kernels it looks up the compiled code and asks for
 its two entry addresses, about half the fixed cost of an ``integrate`` call. Those addresses
-never change once a kernel is compiled, so :func:`kernel_addresses` works them out once per
-model (:func:`addresses_of`), and :func:`integrate_core_by_address` (compiled once, cached on disk) takes
+never change once a kernel is compiled, so they are worked out once per model
+(:func:`addresses_of`), and :func:`integrate_core_by_address` (compiled once, cached) takes
 them as one ``int64`` array, rebuilds the function values in machine code and calls
 :func:`walkerlab.hybrid.core.integrate_core` with them — through its address as well, so this
 module's compiled code is a small trampoline that does not contain a second copy of the
@@ -90,7 +90,8 @@ def _core_addresses() -> tuple:
 class KernelAddresses:
     """The addresses of nine kernels in ``integrate_core``'s order, and of ``integrate_core``
     itself (``array``, int64, shape (10, 3): C wrapper, Python object, numba entry), holding
-    the kernels so that the addresses stay valid (``integrate_core`` lives with its module). Making it compiles any kernel not yet compiled for its signature.
+    the kernels so that the addresses stay valid (``integrate_core`` lives with its module).
+    Making it compiles any kernel not yet compiled for its signature.
 
     Raises
     ------
