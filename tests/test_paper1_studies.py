@@ -64,3 +64,20 @@ def test_the_stored_fold_of_the_asymmetric_walker_is_a_fold_and_its_branch_recon
     assert np.max(np.abs(orbit.z - iso.z[k])) < 1e-7
     assert abs(orbit.spectral_radius - iso.spectral_radius[k]) < 1e-5
     assert orbit.spectral_radius > 1
+
+
+def test_the_stored_period_doubling_is_recomputed():
+    res = paper1.run("paper1-period-doubling")
+    walker = walker_2d(k_knee=res["k_knee"])
+    fmap = stride_map(walker, reference=np.array(load_gait("2d_limping").x))
+    # the stable period-2 gait: one stride maps it to its partner, two strides back to itself
+    g = res["period2"][0]
+    p = {"gamma": g["gamma"]}
+    z, z_other = np.array(g["z"]), np.array(g["z_other"])
+    once = fmap(z, p)
+    assert np.max(np.abs(once - z_other)) < 1e-9
+    assert np.max(np.abs(fmap(once, p) - z)) < 1e-7 and np.max(np.abs(once - z)) > 1e-2
+    # the flip: the limping gait there has a stride multiplier at -1
+    flip = res["flip"]
+    orbit = wl.find_periodic_orbit(fmap, np.array(flip["z"]), p={"gamma": flip["gamma"]})
+    assert np.min(np.abs(orbit.multipliers + 1)) < 1e-4

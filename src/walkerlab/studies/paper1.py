@@ -12,9 +12,9 @@ import sys
 
 import numpy as np
 
-from ..analysis.continuation import continuation, switch_branch
+from ..analysis.continuation import continuation, iterated_map, switch_branch
 from ..analysis.orbits import find_periodic_orbit
-from ..errors import WalkerlabError
+from ..errors import ContinuationError, WalkerlabError
 from ..gaits import load_gait, stride_map
 from ..hybrid.integrate import integrate
 from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
@@ -404,6 +404,111 @@ def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float 
                 limping=stored(full, limping), perturbed=perturbed)
 
 
+def _natural_steps(fmap, z, fixed: dict, name: str, values) -> list:
+    """Fixed points of ``fmap`` at successive values of parameter ``name`` (the other
+    parameters ``fixed``), each Newton solve started from the secant through the last two."""
+    orbits, zs, vs = [], [np.asarray(z, dtype=float)], []
+    for v in values:
+        guess = (zs[-1] + (zs[-1] - zs[-2]) * (v - vs[-1]) / (vs[-1] - vs[-2])
+                 if len(zs) > 2 else zs[-1])
+        orbit = find_periodic_orbit(fmap, guess, p=dict(fixed, **{name: v}))
+        orbits.append(orbit)
+        zs.append(orbit.z)
+        vs.append(v)
+    return orbits
+
+
+def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
+                    gamma_period2: float = 0.0603,
+                    period2_slopes=(0.0606, 0.061, 0.0615, 0.0618, 0.0619, 0.062),
+                    strides: int = 160, kick: float = 1e-2) -> dict:
+    """A period doubling of the limping gait, with a softer knee (found by a parameter search
+    of this session: at the stored knee stiffness, 800 N·m/rad, and at the default, 5000,
+    the limping branches have no multiplier near −1).
+
+    The stored limping gait (γ = 0.048, ``k_knee`` 800) is stepped to γ = 0.0525, then in
+    ``k_knee`` down to ``k_knee``, then in slope to the start of ``gamma_flip_window``; the
+    stride-map branch is continued up through that window with flip detection; the flip is
+    located and the period-2 branch switched onto. Past the flip, at ``gamma_period2``, the
+    stride map is iterated ``strides`` times from the limping gait kicked by ``kick`` along
+    its flip eigenvector, Newton on the period-2 map finds the gait the iterates settle on,
+    and that gait is stepped up in slope through ``period2_slopes`` (where its own
+    period-2 multiplier passes −1: the next period doubling).
+
+    Returns
+    -------
+    dict
+        ``k_knee``; ``limping`` (the arclength points: ``gamma``, ``multipliers``);
+        ``flip`` (``gamma``, ``z``, ``multipliers``, ``period``, ``half_stride_difference``:
+        T_LR − T_RL in s); ``switched`` (points of the switched period-2 branch: ``gamma``,
+        ``multipliers``, ``stable``); ``iterates`` (max-norm distance of each iterate from
+        the limping gait, and the 2-cycle closure ``|z_n − z_{n−2}|`` and split
+        ``|z_n − z_{n−1}|`` at the end); ``period2`` (per slope: ``gamma``, ``z``, ``z_other``
+        (the cycle's second point), ``stride_times``, ``multipliers``, ``stable``).
+    """
+    rec = load_gait("2d_limping")
+    walker = walker_2d()
+    fmap = stride_map(walker, reference=np.array(rec.x))
+    base = dict(rec.parameters)
+    z = np.array(rec.x)[fmap.free]
+    z = _natural_steps(fmap, z, base, "gamma", [0.0505, 0.0525])[-1].z
+    knees = [k for k in (750.0, 700.0, 650.0, 600.0, 550.0) if k > k_knee] + [k_knee]
+    z = _natural_steps(fmap, z, dict(base, gamma=0.0525), "k_knee", knees)[-1].z
+    g0 = gamma_flip_window[0]
+    start = _natural_steps(fmap, z, dict(base, k_knee=k_knee), "gamma",
+                           [0.055, 0.0575, g0])[-1]
+    branch = continuation(fmap, start, "gamma", direction=1, ds=0.02, ds_max=0.05,
+                          scale=0.01, max_points=8, bounds=(g0 - 1e-3, gamma_flip_window[1]),
+                          detect=("flip", "fold", "neimark_sacker"), progress=False)
+    flips = branch.of_kind("flip")
+    if not flips:
+        raise ContinuationError(f"no flip of the limping gait at k_knee={k_knee} in "
+                                f"{gamma_flip_window} ({branch.stop_reason})")
+    flip = flips[0]
+    fo = flip.point.orbit
+    ev = fmap.evaluate(fo.z, fo.p)
+    log = ev.extra["trajectory"].events
+    t_lr = float(log.t[log.of("right_swing")[0]]) - float(ev.extra["trajectory"].t0)
+    switched = switch_branch(branch, flip, ds=0.02, direction=1, max_points=8, ds_max=0.1,
+                             bounds=(flip.parameter - 0.003, flip.parameter + 0.004),
+                             detect=("flip", "fold", "neimark_sacker"), progress=False)
+    p2 = dict(base, k_knee=k_knee, gamma=gamma_period2)
+    limp = find_periodic_orbit(fmap, min(branch.points, key=lambda pt: abs(
+        pt.parameter - gamma_period2)).orbit.z, p=p2)
+    v = np.real(limp.eigenvectors[:, int(np.argmin(np.abs(limp.multipliers + 1)))])
+    zi = limp.z + kick * v / np.linalg.norm(v)
+    iterates = []
+    for _ in range(strides):
+        zi = fmap(zi, p2)
+        iterates.append(zi)
+    twice = iterated_map(fmap, 2)
+    cycle = _natural_steps(twice, iterates[-1], dict(base, k_knee=k_knee), "gamma",
+                           (gamma_period2,) + tuple(period2_slopes))
+    period2 = []
+    for g, orbit in zip((gamma_period2,) + tuple(period2_slopes), cycle):
+        pg = dict(base, k_knee=k_knee, gamma=g)
+        first = fmap.evaluate(orbit.z, pg)
+        second = fmap.evaluate(first.image, pg)
+        period2.append(dict(gamma=g, z=orbit.z, z_other=first.image,
+                            stride_times=[float(first.extra["time"]),
+                                          float(second.extra["time"])],
+                            multipliers=orbit.multipliers,
+                            stable=bool(np.max(np.abs(orbit.multipliers)) < 1)))
+    return dict(
+        k_knee=k_knee,
+        limping=[dict(gamma=pt.parameter, multipliers=pt.orbit.multipliers)
+                 for pt in branch.points],
+        flip=dict(gamma=flip.parameter, z=fo.z, multipliers=fo.multipliers,
+                  period=float(ev.extra["time"]),
+                  half_stride_difference=2 * t_lr - float(ev.extra["time"])),
+        switched=[dict(gamma=pt.parameter, multipliers=pt.orbit.multipliers,
+                       stable=bool(np.max(np.abs(pt.orbit.multipliers)) < 1))
+                  for pt in switched.points],
+        iterates=dict(distance=[float(np.max(np.abs(z_ - limp.z))) for z_ in iterates],
+                      closure=float(np.max(np.abs(iterates[-1] - iterates[-3]))),
+                      split=float(np.max(np.abs(iterates[-1] - iterates[-2])))),
+        period2=period2)
+
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
     "paper1-symmetric-branches": (symmetric_branches, {}),
@@ -417,6 +522,7 @@ STUDIES = {
     "paper1-classification": (gait_classification, {}),
     "paper1-soft-knee-grazing": (soft_knee_grazing, {}),
     "paper1-symmetry-breaking": (symmetry_breaking, {}),
+    "paper1-period-doubling": (period_doubling, {}),
 }
 
 
