@@ -523,6 +523,7 @@ STUDIES = {
     "paper1-soft-knee-grazing": (soft_knee_grazing, {}),
     "paper1-symmetry-breaking": (symmetry_breaking, {}),
     "paper1-period-doubling": (period_doubling, {}),
+    "paper1-symmetric-branches-knee-500": (symmetric_branches, {"parameters": {"k_knee": 500.0}}),
 }
 
 
