@@ -6,6 +6,7 @@ See :mod:`walkerlab.hybrid.core` for the algorithm and its guarantees.
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 from typing import Iterable, Mapping
 
@@ -86,14 +87,6 @@ def _terminal_counts(system, terminal) -> np.ndarray:
             raise ModelError(f"terminal count of event {name!r} must be >= 1, got {count}")
         counts[system.event_index(name)] = int(count)
     return counts
-
-
-_OPTION_DEFAULTS = dict(
-    method="dp5", rtol=1e-10, atol=1e-12, terminal=None, stm=False, tangent=None,
-    param_sensitivity=(), max_step=np.inf, first_step=None, event_tol=1e-10, time_tol=None,
-    simultaneous_tol=1e-11, samples=4, detect_extrema=True, max_steps=1_000_000,
-    max_events=1_000_000, zeno_dt=1e-9, zeno_count=1000, save_steps=True,
-    raise_on_failure=True)
 
 
 class Integrator:
@@ -360,11 +353,15 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     --------
     Integrator : the same with the options prepared once, for many short runs.
     """
-    return Integrator(
-        system, method=method, rtol=rtol, atol=atol, terminal=terminal, stm=stm,
-        tangent=tangent, param_sensitivity=param_sensitivity, max_step=max_step,
-        first_step=first_step, event_tol=event_tol, time_tol=time_tol,
-        simultaneous_tol=simultaneous_tol, samples=samples, detect_extrema=detect_extrema,
-        max_steps=max_steps, max_events=max_events, zeno_dt=zeno_dt, zeno_count=zeno_count,
-        save_steps=save_steps, raise_on_failure=raise_on_failure,
-    ).run(x0, t_span, s0=s0, p=p, t_eval=t_eval, blank=blank, armed=armed)
+    arguments = locals()
+    options = {name: arguments[name] for name in _OPTION_DEFAULTS}
+    return Integrator(system, **options).run(x0, t_span, s0=s0, p=p, t_eval=t_eval,
+                                             blank=blank, armed=armed)
+
+
+#: the arguments of :func:`integrate` that :meth:`Integrator.run` takes per run
+_PER_RUN = ("s0", "p", "t_eval", "blank", "armed")
+#: :class:`Integrator`'s options and their defaults: :func:`integrate`'s own (one list)
+_OPTION_DEFAULTS = {name: arg.default
+                    for name, arg in inspect.signature(integrate).parameters.items()
+                    if arg.kind is inspect.Parameter.KEYWORD_ONLY and name not in _PER_RUN}
