@@ -285,6 +285,11 @@ def test_trajectory_fast_constructor_needs_every_field(garcia, garcia_orbit):
     del values["stats"]
     with pytest.raises(TypeError, match="missing"):
         Trajectory.from_fields(**values)
+    # the event log's fast constructor gives what the dataclass constructor gives
+    from walkerlab.hybrid.trajectory import EventLog
+    log = tr.events
+    arrays = [getattr(log, f.name) for f in fields(EventLog)]
+    assert EventLog.from_arrays(*arrays) == EventLog(*arrays)
 
 
 def test_prepared_integrator_gives_integrates_results_run_after_run(garcia, garcia_orbit):
@@ -297,8 +302,23 @@ def test_prepared_integrator_gives_integrates_results_run_after_run(garcia, garc
         assert np.array_equal(again.x, once.x) and np.array_equal(again.stm, once.stm)
         assert again.events.sequence() == once.events.sequence()
         again.stm[:] = 0.0                    # the caller's arrays are its own
+        again.p[:] = 0.0
     shifted = prepared.run(x0, (1.0, 11.0))
     assert shifted.t0 == 1.0 and np.allclose(shifted.x, once.x, rtol=0, atol=1e-12)
+    assert np.array_equal(prepared.run(x0, [1.0, 11.0]).x, shifted.x)
+    blanked = prepared.run(x0, 10.0, blank={"heelstrike": 0.5})
+    assert blanked.events.t[0] > 0.5 and np.array_equal(prepared.run(x0, 10.0).x, once.x)
+    # replaced model defaults are used by a prepared integrator built before
+    import dataclasses
+    saved = garcia.parameters
+    try:
+        garcia.parameters = tuple(dataclasses.replace(q, value=0.0095) if q.name == "gamma"
+                                  else q for q in saved)
+        assert np.array_equal(prepared.run(x0, 10.0).x,
+                              wl.integrate(garcia, x0, 10.0, **options).x)
+        assert prepared.run(x0, 10.0).p[garcia.parameter_index("gamma")] == 0.0095
+    finally:
+        garcia.parameters = saved
     with pytest.raises(TypeError, match="unknown integrator options"):
         wl.Integrator(garcia, rtoll=1e-9)
     with pytest.raises(wl.ModelError, match="rtol and atol"):

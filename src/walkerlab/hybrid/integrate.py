@@ -163,6 +163,10 @@ class Integrator:
                        self._tab.dense, self._tab.int_params())
         self._directions = system.directions
         self._names = system.event_names
+        # per-run arrays for runs without blanking or given arming (the core only reads them)
+        self._no_blank = np.full(system.m, -np.inf)
+        self._default_arming = np.full(system.m, -1, dtype=np.int64)
+        self._defaults_of, self._default_p = None, None
 
     def run(self, x0, t_span, *, s0=None, p=None, t_eval=None,
             blank: Mapping[str, float] | None = None, armed=None) -> Trajectory:
@@ -176,9 +180,12 @@ class Integrator:
         system, o = self.system, self.options
         x0v = system.state_vector(x0)
         s0v = system.discrete_vector(s0)
-        pv = system.parameter_vector(p)
-        t0, t_end = ((0.0, float(t_span)) if isinstance(t_span, (float, int))
-                     or np.ndim(t_span) == 0 else map(float, t_span))
+        pv = self._default_parameters() if p is None else system.parameter_vector(p)
+        if isinstance(t_span, (tuple, list)) and len(t_span) == 2:
+            t0, t_end = float(t_span[0]), float(t_span[1])
+        else:
+            t0, t_end = ((0.0, float(t_span)) if isinstance(t_span, (float, int))
+                         or np.ndim(t_span) == 0 else map(float, t_span))
         if not (math.isfinite(t0) and math.isfinite(t_end) and t_end > t0):
             raise ModelError(f"t_span must advance: got t0={t0}, t_end={t_end}")
         if t_eval is None:
@@ -195,19 +202,29 @@ class Integrator:
         fopts[core.F_T0] = t0
         fopts[core.F_TEND] = t_end
         m = system.m
-        blank_until = np.full(m, -np.inf)
-        for name, duration in (blank or {}).items():
-            blank_until[system.event_index(name)] = t0 + float(duration)
+        blank_until = self._no_blank
+        if blank:
+            blank_until = np.full(m, -np.inf)
+            for name, duration in blank.items():
+                blank_until[system.event_index(name)] = t0 + float(duration)
         if armed is None:
-            armed0 = np.full(m, -1, dtype=np.int64)
+            armed0 = self._default_arming
         else:
             armed0 = np.asarray(armed, dtype=bool).astype(np.int64).ravel()
             if armed0.size != m:
                 raise ModelError(f"armed must have one entry per event ({m}), got {armed0.size}")
         out = _run_core(system, self._kernels, self._caps, *self._fixed, x0v, s0v, pv,
-                        self._S0.copy(), fopts, self._iopts, self._directions,
+                        self._S0, fopts, self._iopts, self._directions,
                         self._terminal, self._sp_idx, te, blank_until, armed0)
         return self._trajectory(out, t0, x0v, s0v, pv, te)
+
+    def _default_parameters(self) -> np.ndarray:
+        """``system.parameter_vector(None)`` (a new array), worked out again only when the
+        model's parameters were replaced."""
+        if self._defaults_of is not self.system.parameters:
+            self._default_p = self.system.parameter_vector(None)
+            self._defaults_of = self.system.parameters
+        return self._default_p.copy()
 
     def _trajectory(self, out, t0, x0v, s0v, pv, te) -> Trajectory:
         system, o, names, k_state = self.system, self.options, self._names, self._k_state
@@ -215,14 +232,15 @@ class Integrator:
         (status, info, t, x, s, S, S_pre, occ, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr,
          st_t, st_x, st_s, out_x, out_s, clear_v, clear_t, clear_x, armed_end) = out
         have_sens = S.shape[1] > 0
-        closest = {}
-        for i, name in enumerate(names):
-            closest[name] = ((float(clear_v[i]), float(clear_t[i]), clear_x[i].copy())
-                             if np.isfinite(clear_v[i]) else (np.inf, np.nan, None))
+        closest = {name: (v, tc, clear_x[i]) if math.isfinite(v) else (math.inf, math.nan, None)
+                   for i, (name, v, tc) in enumerate(zip(names, clear_v.tolist(),
+                                                         clear_t.tolist()))}
+        counters = info.tolist()
         traj = Trajectory.from_fields(
             system=system, status=_STATUS_NAMES[int(status)], t0=t0, t=float(t), x0=x0v, x=x,
             s0=s0v, s=s, p=pv,
-            events=EventLog(names, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa, ev_tr),
+            events=EventLog.from_arrays(names, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa,
+                                        ev_tr),
             steps_t=st_t, steps_x=st_x, steps_s=st_s,
             t_eval=te[: out_x.shape[0]], x_eval=out_x, s_eval=out_s,
             stm=S[:, :k_state] if have_sens and k_state else None,
@@ -232,11 +250,11 @@ class Integrator:
             param_sensitivity_before_last_event=(S_pre[:, k_state:] if have_sens and sp_idx.size
                                                  and ev_t.size else None),
             sensitivity_params=self._sens_names,
-            occurrences={name: int(occ[i]) for i, name in enumerate(names)},
+            occurrences=dict(zip(names, occ.tolist())),
             closest_approach=closest, armed=armed_end.astype(bool),
-            stats=dict(steps=int(info[core.N_STEPS]), accepted=int(info[core.N_ACCEPTED]),
-                       rejected=int(info[core.N_REJECTED]),
-                       rhs_evaluations=int(info[core.N_RHS]), events=int(info[core.N_EVENTS])))
+            stats=dict(steps=counters[core.N_STEPS], accepted=counters[core.N_ACCEPTED],
+                       rejected=counters[core.N_REJECTED], rhs_evaluations=counters[core.N_RHS],
+                       events=counters[core.N_EVENTS]))
         if status >= 0 or not o["raise_on_failure"]:
             return traj
         where = f"model {system.name!r} at t = {t:.17g}"

@@ -54,6 +54,16 @@ class EventLog:
     s_after: np.ndarray
     transversality: np.ndarray
 
+    @classmethod
+    def from_arrays(cls, names, t, index, x_before, x_after, s_before, s_after,
+                    transversality) -> "EventLog":
+        """The integrator's constructor (the fields in order, set at once: the generated
+        ``__init__`` of a frozen dataclass sets them one by one, three times slower)."""
+        log = object.__new__(cls)
+        log.__dict__.update(names=names, t=t, index=index, x_before=x_before, x_after=x_after,
+                            s_before=s_before, s_after=s_after, transversality=transversality)
+        return log
+
     def __len__(self) -> int:
         return self.t.size
 
