@@ -81,3 +81,32 @@ def test_the_stored_period_doubling_is_recomputed():
     flip = res["flip"]
     orbit = wl.find_periodic_orbit(fmap, np.array(flip["z"]), p={"gamma": flip["gamma"]})
     assert np.min(np.abs(orbit.multipliers + 1)) < 1e-4
+    # flip IV: the period-2 gait there has a period-2 multiplier at -1
+    flip_IV = res["flip_IV"]
+    assert flip_IV["found"] and flip_IV["gamma"] > flip["gamma"]
+    twice = wl.iterated_map(fmap, 2)
+    orbit = wl.find_periodic_orbit(twice, np.array(flip_IV["z"]), p={"gamma": flip_IV["gamma"]})
+    assert np.max(np.abs(orbit.z - np.array(flip_IV["z"]))) < 1e-7
+    assert np.min(np.abs(orbit.multipliers + 1)) < 1e-4
+
+
+def test_the_knee_scans_flips_and_pitchforks_are_recomputed():
+    rows = paper1.run("paper1-knee-scan")["rows"]
+    found = {"limping_up": None, "symmetric_down": None}
+    for row in rows:
+        for key in found:
+            flips = [b for b in row[key].get("bifurcations", []) if b["kind"] == "flip"]
+            if flips and found[key] is None:
+                found[key] = (row["k_knee"], flips[0])
+    assert all(found.values()), f"the scan has no flip of one kind: {found}"
+    # flip III: the limping gait there has a stride multiplier at -1
+    k, flip = found["limping_up"]
+    fmap = stride_map(walker_2d(k_knee=k), reference=np.array(load_gait("2d_limping").x))
+    orbit = wl.find_periodic_orbit(fmap, np.array(flip["z"]), p={"gamma": flip["parameter"]})
+    assert np.min(np.abs(orbit.multipliers + 1)) < 1e-4
+    # pitchfork II: the symmetric gait there has a half-map multiplier at -1
+    k, pitch = found["symmetric_down"]
+    half = stride_map(walker_2d(k_knee=k), symmetric=True,
+                      reference=np.array(load_gait("2d_symmetric").x))
+    orbit = wl.find_periodic_orbit(half, np.array(pitch["z"]), p={"gamma": pitch["parameter"]})
+    assert np.min(np.abs(orbit.multipliers + 1)) < 1e-4

@@ -418,13 +418,37 @@ def _natural_steps(fmap, z, fixed: dict, name: str, values) -> list:
     return orbits
 
 
+def _second_flip(twice, cycle) -> dict:
+    """Flip IV: the period-2 map ``twice`` continued up in slope from the last gait of
+    ``cycle`` (period-2 fixed points at increasing slopes) whose multipliers all lie on the
+    stable side of −1, to the slope of the first that does not, with flip detection."""
+    def beyond(orbit):
+        return bool(np.min(orbit.multipliers.real) < -1)
+    k = next((k for k in range(1, len(cycle)) if beyond(cycle[k]) and not beyond(cycle[k - 1])),
+             None)
+    if k is None:
+        return dict(found=False, reason="no period-2 multiplier passes -1 on the slopes stepped")
+    g0, g1 = cycle[k - 1].parameter("gamma"), cycle[k].parameter("gamma")
+    branch = continuation(twice, cycle[k - 1], "gamma", direction=1, ds=0.02, ds_max=0.05,
+                          scale=0.01, max_points=8, bounds=(g0 - 1e-4, g1 + 1e-4),
+                          detect=("flip", "fold", "neimark_sacker"), progress=False)
+    points = [dict(gamma=pt.parameter, multipliers=pt.orbit.multipliers) for pt in branch.points]
+    flips = branch.of_kind("flip")
+    if not flips:
+        return dict(found=False, branch=points,
+                    reason=f"no flip located between {g0} and {g1} ({branch.stop_reason})")
+    orbit = flips[0].point.orbit
+    return dict(found=True, gamma=flips[0].parameter, z=orbit.z, multipliers=orbit.multipliers,
+                branch=points)
+
+
 def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
                     gamma_period2: float = 0.0603,
                     period2_slopes=(0.0606, 0.061, 0.0615, 0.0618, 0.0619, 0.062),
                     strides: int = 160, kick: float = 1e-2) -> dict:
-    """A period doubling of the limping gait, with a softer knee (found by a parameter search
-    of this session: at the stored knee stiffness, 800 N·m/rad, and at the default, 5000,
-    the limping branches have no multiplier near −1).
+    """Two period doublings (flips III and IV) of the limping gait, with a softer knee: at the
+    stored knee stiffness, 800 N·m/rad, and at the default, 5000, the limping branches have
+    no multiplier near −1; at 500 the limping gait flips.
 
     The stored limping gait (γ = 0.048, ``k_knee`` 800) is stepped to γ = 0.0525, then in
     ``k_knee`` down to ``k_knee``, then in slope to the start of ``gamma_flip_window``; the
@@ -432,8 +456,9 @@ def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
     located and the period-2 branch switched onto. Past the flip, at ``gamma_period2``, the
     stride map is iterated ``strides`` times from the limping gait kicked by ``kick`` along
     its flip eigenvector, Newton on the period-2 map finds the gait the iterates settle on,
-    and that gait is stepped up in slope through ``period2_slopes`` (where its own
-    period-2 multiplier passes −1: the next period doubling).
+    and that gait is stepped up in slope through ``period2_slopes``. Its own period-2
+    multiplier passes −1 there (flip IV): the period-2 map is continued in slope from the
+    last of these gaits before the crossing, and the flip located.
 
     Returns
     -------
@@ -444,7 +469,10 @@ def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
         ``multipliers``, ``stable``); ``iterates`` (max-norm distance of each iterate from
         the limping gait, and the 2-cycle closure ``|z_n − z_{n−2}|`` and split
         ``|z_n − z_{n−1}|`` at the end); ``period2`` (per slope: ``gamma``, ``z``, ``z_other``
-        (the cycle's second point), ``stride_times``, ``multipliers``, ``stable``).
+        (the cycle's second point), ``stride_times``, ``multipliers``, ``stable``);
+        ``flip_IV`` (``found``; if found ``gamma``, ``z``, ``multipliers`` of the period-2
+        map there, and the continued ``branch`` points' ``gamma`` and ``multipliers``; else
+        the ``reason``).
     """
     rec = load_gait("2d_limping")
     walker = walker_2d()
@@ -495,7 +523,7 @@ def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
                             multipliers=orbit.multipliers,
                             stable=bool(np.max(np.abs(orbit.multipliers)) < 1)))
     return dict(
-        k_knee=k_knee,
+        k_knee=k_knee, flip_IV=_second_flip(twice, cycle),
         limping=[dict(gamma=pt.parameter, multipliers=pt.orbit.multipliers)
                  for pt in branch.points],
         flip=dict(gamma=flip.parameter, z=fo.z, multipliers=fo.multipliers,
@@ -508,6 +536,57 @@ def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
                       closure=float(np.max(np.abs(iterates[-1] - iterates[-3]))),
                       split=float(np.max(np.abs(iterates[-1] - iterates[-2])))),
         period2=period2)
+
+def knee_scan(knees=(800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0),
+              gamma_range=(0.036, 0.085), max_points: int = 14) -> dict:
+    """Where pitchfork II and flip III lie as the knee stiffness varies: are they ever on one
+    walker? For each knee stiffness (stepped in this order, each start from the last):
+
+    * the limping gait, stepped from the stored one (γ = 0.048, ``k_knee`` 800) to
+      γ = 0.0525 and this knee, continued up in slope to ``gamma_range[1]`` with flip
+      detection (flip III);
+    * the symmetric gaits, found by Newton from the stored 2D gait at γ = 0.06 and this knee,
+      continued down in slope to ``gamma_range[0]`` on the half map (a half-map flip is the
+      pitchfork II where the limping gaits branch off).
+
+    Returns
+    -------
+    dict
+        ``rows``: per knee ``k_knee``, ``limping_up`` and ``symmetric_down`` (branch records,
+        or ``{"failed": message}`` if the start could not be found).
+    """
+    rec = load_gait("2d_limping")
+    walker = walker_2d()
+    fmap = stride_map(walker, reference=np.array(rec.x))
+    base = dict(rec.parameters)
+    z = np.array(rec.x)[fmap.free]
+    z = _natural_steps(fmap, z, base, "gamma", [0.0505, 0.0525])[-1].z
+    rows = []
+    for k in knees:
+        row = dict(k_knee=k)
+        try:
+            limp = _natural_steps(fmap, z, dict(base, gamma=0.0525), "k_knee", [k])[-1]
+            z = limp.z
+            row["limping_up"] = continuation(
+                fmap, limp, "gamma", direction=1, ds=0.05, ds_max=0.3, scale=0.01,
+                max_points=max_points, bounds=(0.05, gamma_range[1]),
+                detect=("flip", "fold", "neimark_sacker"), progress=False).to_record().as_dict()
+        except WalkerlabError as exc:
+            row["limping_up"] = dict(failed=str(exc))
+        try:
+            _, half, orbit = _symmetric_start({"k_knee": k})
+            row["symmetric_down"] = continuation(
+                half, orbit, "gamma", direction=-1, max_points=max_points,
+                bounds=(gamma_range[0], 0.0601), **BRANCH_OPTIONS).to_record().as_dict()
+        except WalkerlabError as exc:
+            row["symmetric_down"] = dict(failed=str(exc))
+        rows.append(row)
+    return dict(rows=rows)
+
+
+#: the module's helper functions a study calls (their code is part of its digest)
+STUDY_HELPERS = {"period_doubling": (_natural_steps, _second_flip),
+                 "knee_scan": (_natural_steps, _symmetric_start)}
 
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
@@ -524,6 +603,7 @@ STUDIES = {
     "paper1-symmetry-breaking": (symmetry_breaking, {}),
     "paper1-period-doubling": (period_doubling, {}),
     "paper1-symmetric-branches-knee-500": (symmetric_branches, {"parameters": {"k_knee": 500.0}}),
+    "paper1-knee-scan": (knee_scan, {}),
 }
 
 
@@ -534,8 +614,9 @@ def _inputs_digest(fn) -> str:
     from .. import gaits
     from ..hybrid import core
     from ..models import walker as walker_module
-    return code_digest(fn, walker_module, *walker_module.SOURCE_FILES, core, gaits,
-                       embed_2d_state, *gait_files(STUDY_GAITS.get(fn.__name__, ())))
+    return code_digest(fn, *STUDY_HELPERS.get(fn.__name__, ()), walker_module,
+                       *walker_module.SOURCE_FILES, core, gaits, embed_2d_state,
+                       *gait_files(STUDY_GAITS.get(fn.__name__, ())))
 
 
 def gait_files(extra=()) -> list:
