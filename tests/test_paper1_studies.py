@@ -110,3 +110,25 @@ def test_the_knee_scans_flips_and_pitchforks_are_recomputed():
                       reference=np.array(load_gait("2d_symmetric").x))
     orbit = wl.find_periodic_orbit(half, np.array(pitch["z"]), p={"gamma": pitch["parameter"]})
     assert np.min(np.abs(orbit.multipliers + 1)) < 1e-4
+
+
+def test_the_neimark_sacker_points_and_the_invariant_curve_are_recomputed():
+    from walkerlab.models.walker import walker_3d
+    rec = load_gait("3d_toe_line")
+    half = stride_map(walker_3d(**rec.factory_args), symmetric=True, reference=np.array(rec.x))
+    for name, fixed in (("paper1-neimark-sacker-slope", {}), ("paper1-neimark-sacker-hip", None)):
+        stored = paper1.run(name)
+        parameter = stored["parameter"]
+        fixed = {"gamma": stored["gamma"]} if fixed is None else fixed
+        (ns,) = [b for b in stored["bifurcations"] if b["kind"] == "neimark_sacker"]
+        orbit = wl.find_periodic_orbit(half, np.array(ns["z"]), p=dict(fixed, **{parameter: ns["parameter"]}))
+        angle = wl.neimark_sacker_angle(orbit.multipliers, tol=1e-3)   # a pair on the unit circle
+        assert abs(angle - float(ns["detail"].split()[1])) < 1e-3 and 0.3 < angle < np.pi - 0.3
+    # the quasiperiodic gait: the stored iterates are iterates of the live half map
+    qp = paper1.run("paper1-quasiperiodic")
+    p = {"gamma": qp["gamma"], "hip_half_width": qp["hip_half_width"]}
+    pts = np.array(qp["runs"][0]["points"])
+    z = pts[0]
+    for k in range(1, 4):
+        z = half(z, p)
+        assert np.max(np.abs(z - pts[k])) < 1e-9

@@ -12,7 +12,8 @@ import sys
 
 import numpy as np
 
-from ..analysis.continuation import continuation, iterated_map, switch_branch
+from ..analysis.continuation import (continuation, iterated_map, neimark_sacker_angle,
+                                     switch_branch)
 from ..analysis.orbits import find_periodic_orbit
 from ..errors import ContinuationError, WalkerlabError
 from ..gaits import load_gait, stride_map
@@ -22,7 +23,7 @@ from ..reference_gaits import embed_2d_state
 from . import code_digest, compute_studies, run_study, study_main
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
-           "hip_width_branch", "quasiperiodic_section", "quasiperiodic_gait", "hip_track", "gait_classification",
+           "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip", "quasiperiodic_gait", "hip_track", "gait_classification",
            "soft_knee_grazing", "symmetry_breaking",
            "STUDIES", "compute_all"]
 
@@ -151,52 +152,110 @@ def hip_width_branch(hip_max: float = 0.05, foot_half_width: float = 0.2,
     return br.to_record().as_dict()
 
 
-def quasiperiodic_section(hip_half_width: float, foot_half_width: float = 0.2,
-                          iterates: int = 80, kick: float = 1e-4, start=None) -> dict:
-    """Iterates of the half map (mirrored) from a small perturbation of the symmetric gait
-    just past its Neimark–Sacker bifurcation: an invariant curve if it is supercritical."""
+#: the slope of the quasiperiodic-gait study: just past the slope-wise Neimark–Sacker point of
+#: the 3D toe-line gait (γ ≈ 0.06545, ``paper1-neimark-sacker-slope``), where that gait is stable
+QP_SLOPE = 0.0656
+
+
+def _toe_line_gait(gamma: float, step: float = 0.001):
+    """The stored 3D toe-line gait (γ = 0.06, hip half-width 0.05 m) stepped in slope to
+    ``gamma`` by Newton solves ``step`` apart: its half map and the orbit there."""
     rec = load_gait("3d_toe_line")
-    w = walker_3d(hip_half_width=hip_half_width, foot_half_width=foot_half_width)
-    x0 = np.array(rec.x if start is None else start)
-    half = stride_map(w, symmetric=True, reference=x0)
-    orbit = find_periodic_orbit(half, x0[half.free], max_iter=20)
-    mu = orbit.multipliers
-    k = int(np.argmax(np.abs(mu) * (np.abs(mu.imag) > 1e-6)))
-    v = np.real(orbit.eigenvectors[:, k])
-    z = orbit.z + kick * v / np.linalg.norm(v)
-    points = [z.copy()]
-    fell = False
-    for _ in range(iterates):
-        try:
-            z = half(z)
-        except WalkerlabError:
-            fell = True
-            break
-        points.append(z.copy())
-    coords = [w.states[i] for i in half.free]
-    return dict(hip_half_width=hip_half_width, orbit=orbit.z, multipliers=mu, points=points,
-                coordinates=coords, fell=fell)
+    half = stride_map(walker_3d(**rec.factory_args), symmetric=True, reference=np.array(rec.x))
+    start = find_periodic_orbit(half, np.array(rec.x)[half.free])
+    g0 = start.parameter("gamma")
+    values = [float(v) for v in np.round(np.arange(g0 + step, gamma, step), 9)]
+    orbit = _natural_steps(half, start.z, dict(rec.parameters), "gamma", values + [gamma])[-1]
+    return half, orbit
 
 
-def quasiperiodic_gait(past: float = 0.002, iterates: int = 80) -> dict:
-    """The motion just past the Neimark–Sacker bifurcation of the hip-width branch (located
-    in ``paper1-hip-width-down``): half-map iterates from near the unstable symmetric gait."""
-    branch = run("paper1-hip-width-down")
-    ns = [b for b in branch["bifurcations"] if b["kind"] == "neimark_sacker"]
+def neimark_sacker_slope(gamma_start: float = 0.0650, gamma_end: float = 0.0660) -> dict:
+    """The 3D toe-line gait continued up in slope from ``gamma_start`` (where a complex pair of
+    its half-map multipliers lies outside the unit circle) with bifurcation detection: the
+    pair comes in through the circle at a Neimark–Sacker point."""
+    half, orbit = _toe_line_gait(gamma_start)
+    br = continuation(half, orbit, "gamma", direction=1, ds=3e-3, ds_max=6e-3,
+                      bounds=(gamma_start - 2e-4, gamma_end), max_points=14,
+                      detect=("neimark_sacker", "flip", "fold"), progress=False)
+    return br.to_record().as_dict()
+
+
+def neimark_sacker_hip(gamma: float = QP_SLOPE, hip_min: float = 0.040) -> dict:
+    """At slope ``gamma`` (the toe-line gait stable there), the gait continued down in hip
+    half-width from 0.05 m to ``hip_min``: the complex pair leaves the unit circle again, at
+    a second Neimark–Sacker point, on the side the quasiperiodic gait is studied."""
+    half, orbit = _toe_line_gait(gamma)
+    br = continuation(half, orbit, "hip_half_width", direction=-1, ds=3e-3, ds_max=1e-2,
+                      bounds=(hip_min, 0.060), max_points=14,
+                      detect=("neimark_sacker", "flip", "fold"), progress=False)
+    return dict(br.to_record().as_dict(), gamma=gamma)
+
+
+def _genuine_neimark_sacker(bifurcations, margin: float = 0.3) -> list:
+    """The Neimark–Sacker points whose pair angle is at least ``margin`` rad from 0 and π (not
+    a strong 1:1 or 1:2 resonance)."""
+    return [b for b in bifurcations if b["kind"] == "neimark_sacker"
+            and margin < neimark_sacker_angle(_stored_complex(b["multipliers"])) < np.pi - margin]
+
+
+def _stored_complex(pairs) -> np.ndarray:
+    """Complex numbers from their stored (re, im) pairs."""
+    a = np.asarray(pairs, dtype=float)
+    return a[:, 0] + 1j * a[:, 1]
+
+
+def quasiperiodic_gait(past: float = 1e-5, kicks=(2e-3, 4.5e-3), iterates: int = 2400,
+                       keep: int = 300) -> dict:
+    """The motion just past the hip-width Neimark–Sacker point (``paper1-neimark-sacker-hip``),
+    on its unstable side, ``past`` m from it: the half map iterated from the unstable gait
+    kicked by each of ``kicks`` along the real part of the critical eigenvector. A
+    supercritical bifurcation gives a small attracting invariant curve, which the iterates
+    approach from inside (small kick) and from outside (large kick).
+
+    Returns
+    -------
+    dict
+        ``found``; ``gamma``, ``hip_half_width``, ``ns_parameter``, ``ns_angle`` (rad, half
+        map); ``orbit`` (the unstable gait) and its ``multipliers``; ``runs``: per kick the
+        ``amplitude`` of every iterate in the critical eigenspace (complex, as (re, im): the
+        coordinate of the deviation from the gait along the critical eigenvector), whether it
+        ``fell``, and the section ``points`` of the last ``keep`` iterates; ``coordinates``.
+    """
+    branch = run("paper1-neimark-sacker-hip")
+    ns = _genuine_neimark_sacker(branch["bifurcations"])
     if not ns:
-        return dict(found=False, reason="no Neimark-Sacker bifurcation on the hip-width branch")
-    hip = ns[0]["parameter"]
-    # the unstable side is the larger hip width when the branch came down from the unstable
-    # 3D gait; start from the stored branch point nearest to hip + past
+        return dict(found=False, reason="no Neimark-Sacker point away from the strong "
+                                        "resonances on the hip-width branch")
+    hip_ns = ns[0]["parameter"]
     lam = np.asarray(branch["parameter_values"])
-    k = int(np.argmin(np.abs(lam - (hip + past))))
+    unstable = [k for k, st in enumerate(branch["stable"]) if not st]
+    nearest = min(unstable, key=lambda k: abs(lam[k] - hip_ns))
+    hip = hip_ns + past * np.sign(lam[nearest] - hip_ns)
     rec = load_gait("3d_toe_line")
-    w = walker_3d(hip_half_width=float(lam[k]), foot_half_width=rec.factory_args["foot_half_width"])
-    half = stride_map(w, symmetric=True, reference=np.array(rec.x))
-    res = quasiperiodic_section(float(lam[k]), rec.factory_args["foot_half_width"], iterates,
-                                start=half.full_state(np.asarray(branch["z"][k])))
-    res.update(found=True, ns_parameter=hip, ns_detail=ns[0]["detail"])
-    return res
+    p = {"gamma": branch["gamma"], "hip_half_width": float(hip)}
+    half = stride_map(walker_3d(**rec.factory_args), symmetric=True,
+                      reference=np.array(rec.x), p=p)
+    orbit = find_periodic_orbit(half, np.asarray(ns[0]["z"]), p=p)
+    mu, V = orbit.multipliers, orbit.eigenvectors
+    k = int(np.argmax(np.abs(mu) * (mu.imag > 1e-6)))
+    project = np.linalg.inv(V)[k]
+    v = np.real(V[:, k]) / np.linalg.norm(np.real(V[:, k]))
+    runs = []
+    for kick in kicks:
+        z, amplitude, points, fell = orbit.z + kick * v, [], [], False
+        for _ in range(iterates):
+            amplitude.append(complex(project @ (z - orbit.z)))
+            points.append(z)
+            try:
+                z = half(z)
+            except WalkerlabError:
+                fell = True
+                break
+        runs.append(dict(kick=kick, amplitude=[[a.real, a.imag] for a in amplitude], fell=fell,
+                         points=points[-keep:]))
+    return dict(found=True, gamma=branch["gamma"], hip_half_width=float(hip), ns_parameter=hip_ns,
+                ns_angle=neimark_sacker_angle(_stored_complex(ns[0]["multipliers"])), orbit=orbit.z,
+                multipliers=mu, runs=runs, coordinates=[half.system.states[i] for i in half.free])
 
 
 def hip_track(strides: int = 2) -> dict:
@@ -418,6 +477,16 @@ def _natural_steps(fmap, z, fixed: dict, name: str, values) -> list:
     return orbits
 
 
+def _limping_start():
+    """The stored limping gait (γ = 0.048, ``k_knee`` 800) stepped to γ = 0.0525: its stride
+    map (of the default 2D walker), the stored gait's parameters and the fixed point."""
+    rec = load_gait("2d_limping")
+    fmap = stride_map(walker_2d(), reference=np.array(rec.x))
+    base = dict(rec.parameters)
+    z = _natural_steps(fmap, np.array(rec.x)[fmap.free], base, "gamma", [0.0505, 0.0525])[-1].z
+    return fmap, base, z
+
+
 def _second_flip(twice, cycle) -> dict:
     """Flip IV: the period-2 map ``twice`` continued up in slope from the last gait of
     ``cycle`` (period-2 fixed points at increasing slopes) whose multipliers all lie on the
@@ -474,12 +543,7 @@ def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
         map there, and the continued ``branch`` points' ``gamma`` and ``multipliers``; else
         the ``reason``).
     """
-    rec = load_gait("2d_limping")
-    walker = walker_2d()
-    fmap = stride_map(walker, reference=np.array(rec.x))
-    base = dict(rec.parameters)
-    z = np.array(rec.x)[fmap.free]
-    z = _natural_steps(fmap, z, base, "gamma", [0.0505, 0.0525])[-1].z
+    fmap, base, z = _limping_start()
     knees = [k for k in (750.0, 700.0, 650.0, 600.0, 550.0) if k > k_knee] + [k_knee]
     z = _natural_steps(fmap, z, dict(base, gamma=0.0525), "k_knee", knees)[-1].z
     g0 = gamma_flip_window[0]
@@ -555,12 +619,7 @@ def knee_scan(knees=(800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0),
         ``rows``: per knee ``k_knee``, ``limping_up`` and ``symmetric_down`` (branch records,
         or ``{"failed": message}`` if the start could not be found).
     """
-    rec = load_gait("2d_limping")
-    walker = walker_2d()
-    fmap = stride_map(walker, reference=np.array(rec.x))
-    base = dict(rec.parameters)
-    z = np.array(rec.x)[fmap.free]
-    z = _natural_steps(fmap, z, base, "gamma", [0.0505, 0.0525])[-1].z
+    fmap, base, z = _limping_start()
     rows = []
     for k in knees:
         row = dict(k_knee=k)
@@ -585,8 +644,12 @@ def knee_scan(knees=(800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0),
 
 
 #: the module's helper functions a study calls (their code is part of its digest)
-STUDY_HELPERS = {"period_doubling": (_natural_steps, _second_flip),
-                 "knee_scan": (_natural_steps, _symmetric_start)}
+STUDY_HELPERS = {"period_doubling": (_natural_steps, _limping_start, _second_flip),
+                 "knee_scan": (_natural_steps, _limping_start, _symmetric_start),
+                 "neimark_sacker_slope": (_natural_steps, _toe_line_gait),
+                 "neimark_sacker_hip": (_natural_steps, _toe_line_gait),
+                 "quasiperiodic_gait": (_genuine_neimark_sacker, _stored_complex,
+                                        neimark_sacker_hip)}
 
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
@@ -597,6 +660,8 @@ STUDIES = {
     "paper1-hip-track": (hip_track, {}),
     "paper1-hip-width": (hip_width_branch, {}),
     "paper1-hip-width-down": (hip_width_branch, {"start": "3d_toe_line", "direction": -1}),
+    "paper1-neimark-sacker-slope": (neimark_sacker_slope, {}),
+    "paper1-neimark-sacker-hip": (neimark_sacker_hip, {}),
     "paper1-quasiperiodic": (quasiperiodic_gait, {}),
     "paper1-classification": (gait_classification, {}),
     "paper1-soft-knee-grazing": (soft_knee_grazing, {}),
