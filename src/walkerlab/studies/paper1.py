@@ -668,6 +668,8 @@ STUDIES = {
     "paper1-symmetry-breaking": (symmetry_breaking, {}),
     "paper1-period-doubling": (period_doubling, {}),
     "paper1-symmetric-branches-knee-500": (symmetric_branches, {"parameters": {"k_knee": 500.0}}),
+    "paper1-symmetric-branches-knee-600": (symmetric_branches, {"parameters": {"k_knee": 600.0},
+                                                                "gamma_max": 0.12}),
     "paper1-knee-scan": (knee_scan, {}),
 }
 
