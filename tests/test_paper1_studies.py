@@ -116,12 +116,12 @@ def test_the_neimark_sacker_points_and_the_invariant_curve_are_recomputed():
     from walkerlab.models.walker import walker_3d
     rec = load_gait("3d_toe_line")
     half = stride_map(walker_3d(**rec.factory_args), symmetric=True, reference=np.array(rec.x))
-    for name, fixed in (("paper1-neimark-sacker-slope", {}), ("paper1-neimark-sacker-hip", None)):
+    for name in ("paper1-neimark-sacker-slope", "paper1-neimark-sacker-hip"):
         stored = paper1.run(name)
-        parameter = stored["parameter"]
-        fixed = {"gamma": stored["gamma"]} if fixed is None else fixed
+        fixed = {"gamma": stored["gamma"]} if "gamma" in stored else {}   # the hip branch's slope
         (ns,) = [b for b in stored["bifurcations"] if b["kind"] == "neimark_sacker"]
-        orbit = wl.find_periodic_orbit(half, np.array(ns["z"]), p=dict(fixed, **{parameter: ns["parameter"]}))
+        orbit = wl.find_periodic_orbit(half, np.array(ns["z"]),
+                                       p=dict(fixed, **{stored["parameter"]: ns["parameter"]}))
         angle = wl.neimark_sacker_angle(orbit.multipliers, tol=1e-3)   # a pair on the unit circle
         assert abs(angle - float(ns["detail"].split()[1])) < 1e-3 and 0.3 < angle < np.pi - 0.3
     # the quasiperiodic gait: the stored iterates are iterates of the live half map

@@ -23,9 +23,9 @@ from ..reference_gaits import embed_2d_state
 from . import code_digest, compute_studies, run_study, study_main
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
-           "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip", "quasiperiodic_gait", "hip_track", "gait_classification",
-           "soft_knee_grazing", "symmetry_breaking",
-           "STUDIES", "compute_all"]
+           "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip",
+           "quasiperiodic_gait", "hip_track", "gait_classification", "soft_knee_grazing",
+           "symmetry_breaking", "period_doubling", "knee_scan", "STUDIES", "compute_all"]
 
 #: the stored reference gaits (``data/gaits``) the studies start from
 GAITS = ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line")
@@ -600,6 +600,7 @@ def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
                       closure=float(np.max(np.abs(iterates[-1] - iterates[-3]))),
                       split=float(np.max(np.abs(iterates[-1] - iterates[-2])))),
         period2=period2)
+
 
 def knee_scan(knees=(800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0),
               gamma_range=(0.036, 0.085), max_points: int = 14) -> dict:
