@@ -171,3 +171,12 @@ def test_neimark_sacker_angle_tells_a_pair_on_the_circle_from_a_neutral_saddle()
     assert abs(wl.neimark_sacker_angle(on_circle) - 0.7) < 1e-12
     assert np.isnan(wl.neimark_sacker_angle([4.0, 0.25, 0.3]))          # real pair, product 1
     assert np.isnan(wl.neimark_sacker_angle([1.3 * np.exp(0.7j), 1.3 * np.exp(-0.7j)]))
+
+
+@pytest.mark.parametrize("angle, margin, genuine", [
+    (0.7, 0.3, True), (np.pi - 0.7, 0.3, True), (0.2, 0.3, False), (np.pi - 0.2, 0.3, False),
+    (0.2, 0.1, True), (2 * np.pi / 3, 0.3, True)])      # 1:3 is not excluded
+def test_a_genuine_neimark_sacker_pair_lies_away_from_the_strong_resonances(angle, margin, genuine):
+    mu = [np.exp(1j * angle), np.exp(-1j * angle), 0.4]
+    assert wl.is_genuine_neimark_sacker(mu, margin) is genuine
+    assert wl.is_genuine_neimark_sacker([4.0, 0.25, 0.3], margin) is False   # no pair at all

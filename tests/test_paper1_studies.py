@@ -44,6 +44,25 @@ def test_the_stored_soft_knee_grazing_gait_is_a_gait_that_grazes():
     assert 0 < clearance["min"] < 1e-5
 
 
+def test_past_grazing_the_first_scuff_is_light_and_the_next_swing_scuffs_harder():
+    """The chapter's account of the fall past grazing, from the stored grazing gait: a light
+    mid-swing touch first, then a harder scuff earlier in the next swing."""
+    from walkerlab.gait_measures import scuffs
+    sg = paper1.run("paper1-soft-knee-grazing")
+    rec = load_gait("2d_limping")
+    w = rec.walker()
+    run = sg["past"][0]                                   # 1e-5 rad past grazing
+    p = {"gamma": run["gamma"]}
+    x = stride_map(w, reference=np.array(rec.x)).full_state(np.asarray(sg["grazing"]["z"]))
+    tr = wl.integrate(w, x, 12.0, s0=w.consistent_discrete(x, p), p=p, terminal="fall",
+                      raise_on_failure=False)
+    first, second = scuffs(w, tr, p=p)[:2]
+    assert first["side"] != second["side"]                # consecutive swings
+    assert first["t_liftoff"] - first["t_touchdown"] < 1e-3 and first["speed"] < 0.01
+    assert second["speed"] > 5 * first["speed"] and second["into_swing"] < first["into_swing"]
+    assert len(tr.events.of("fall")) == 1
+
+
 def test_the_stored_fold_of_the_asymmetric_walker_is_a_fold_and_its_branch_reconverges():
     sb = paper1.run("paper1-symmetry-breaking")
     rec = load_gait("2d_limping")

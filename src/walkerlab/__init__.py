@@ -17,7 +17,8 @@ from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreMan
                        LyapunovSpectrum, Map, MapEvaluation, PeriodicOrbit, PoincareMap,
                        centre_manifold, continuation, find_periodic_orbit, fit_invariant_curve,
                        fit_rotation_curve, iterated_map, locate_grazing, lyapunov_spectrum,
-                       lyapunov_spectrum_map, neimark_sacker_angle, observed_order,
+                       is_genuine_neimark_sacker, lyapunov_spectrum_map, neimark_sacker_angle,
+                       observed_order,
                        rotation_number, square_root_map,
                        square_root_map_scan, stroboscopic_samples, switch_branch,
                        taylor_coefficients)
@@ -33,7 +34,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold", "ClaimError",
-    "ClaimRecorder", "centre_manifold", "neimark_sacker_angle", "observed_order",
+    "ClaimRecorder", "centre_manifold", "is_genuine_neimark_sacker", "neimark_sacker_angle",
+    "observed_order",
     "taylor_coefficients",
     "ContinuationError", "ConvergenceError", "CorrectedMap", "DiscreteMap",
     "GrazingCircleMap", "ImpactDiscontinuityMapping", "fit_invariant_curve",

@@ -1,9 +1,11 @@
-"""Measures of a walker's motion: swing-foot clearance (the distance to scuffing).
+"""Measures of a walker's motion: swing-foot clearance (the distance to scuffing) and the
+scuffs themselves.
 
 Grazing in the thesis' sense (section 3.4.1) is the swing foot touching the ground before
 its knee locks. :func:`swing_clearance` measures how far a motion is from it: the lowest
 height above the ground that each foot reaches while it swings, from its lift-off to the
-lock of its knee. It reaches zero at grazing.
+lock of its knee. It reaches zero at grazing. Past grazing, :func:`scuffs` lists the
+premature touchdowns of a simulated motion and how hard each one is.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from .errors import ModelError
 from .gaits import WALKER_TOLERANCES
 from .hybrid.integrate import integrate
 
-__all__ = ["swing_clearance"]
+__all__ = ["scuffs", "swing_clearance"]
 
 
 def swing_clearance(walker, x0, duration: float, *, p=None, samples_per_second: int = 2000,
@@ -115,3 +117,89 @@ def swing_clearance(walker, x0, duration: float, *, p=None, samples_per_second: 
     allc = [s["clearance"] for side in "LR" for s in out[side]]
     out["min"] = float(min(allc)) if allc else float("nan")
     return out
+
+
+def scuffs(walker, trajectory, *, p=None) -> list[dict]:
+    """The scuffs of a simulated walker motion: the first touchdown of each swing of a foot
+    point that comes before the swing's knee lock (thesis section 3.4.1).
+
+    A touchdown of foot point ``j`` of side ``X`` is a scuff if the other foot has landed
+    since the point's previous touchdown (so ``X`` is swinging: this excludes the landing
+    foot's bounces, and every later touchdown of the same swing), the knee of ``X`` has not
+    locked since the point last lifted off, and that knee is free at the touchdown. Heel
+    strikes are therefore not scuffs even when the knee has bounced off its stop before them
+    (it did lock). A trajectory that starts with ``X`` in the air and the other foot down
+    starts in a swing of ``X``.
+
+    Parameters
+    ----------
+    walker : WalkerSystem
+        The model that produced ``trajectory`` (it needs ``knee_lock`` events).
+    trajectory : Trajectory
+        From :func:`walkerlab.integrate` of ``walker`` (its event log is read).
+    p : dict or array, optional
+        The parameters of the simulation (default: the walker's); they place the foot points.
+
+    Returns
+    -------
+    list of dict
+        In time order, per scuff: ``side`` ("L"/"R"), ``point`` (index on that foot),
+        ``t_touchdown`` and ``t_liftoff`` (s; NaN if the foot is still down at the end of the
+        trajectory), ``into_swing`` (s since the point lifted off; infinite if it was in the
+        air from the start), ``knee_angle`` (rad, flexion at touchdown, > 0), ``speed`` (m/s, the
+        foot point's downward speed normal to the ground at touchdown: for a light scuff it
+        grows like the square root of the depth the foot would reach without the ground).
+
+    Raises
+    ------
+    ModelError
+        If the walker has no knee-lock events.
+    """
+    names = walker.event_names
+    if "knee_lock_L" not in names:
+        raise ModelError(f"model {walker.name!r} has no knee_lock events; a scuff is a "
+                         "touchdown before the knee locks")
+    pv = walker.parameter_vector(p)
+    log = trajectory.events
+    m, nq = walker.points_per_foot, walker.nq
+    if len(log) == 0:
+        return []
+    start = log.s_before[0]
+
+    def times(name):
+        return log.t[log.of(name)]
+    out = []
+    for si, side in enumerate("LR"):
+        locks = times(f"knee_lock_{side}")
+        oside = "LR"[1 - si]
+        other_downs = np.concatenate([times(f"touchdown_{oside}{j}") for j in range(m)])
+        other_down_at_start = bool(np.any(start[(1 - si) * m:(2 - si) * m] != 0))
+        for j in range(m):
+            k = si * m + j
+            lifts, downs = times(f"liftoff_{side}{j}"), times(f"touchdown_{side}{j}")
+            for i in log.of(f"touchdown_{side}{j}"):
+                t = float(log.t[i])
+                own, other = downs[downs < t], other_downs[other_downs < t]
+                if own.size:                      # the other foot landed since then
+                    swinging = other.size > 0 and other.max() > own.max()
+                elif start[k] != 0:               # down at the start: the same, from there
+                    swinging = other.size > 0
+                else:                             # in the air at the start
+                    swinging = other.size > 0 or other_down_at_start
+                before = lifts[lifts < t]
+                since = before.max() if before.size else -np.inf
+                if (not swinging or np.any((locks > since) & (locks < t))
+                        or log.s_before[i][2 * m + si] != 0):
+                    continue
+                x = np.ascontiguousarray(log.x_before[i], dtype=float)
+                fr = np.empty(36)
+                walker.equations.shank_frames(x[:nq].copy(), x[nq:2 * nq].copy(), pv, fr)
+                pos, vel, rc = np.empty(3), np.empty(3), np.empty(3)
+                walker.kernels.point_state(fr, si, pv, k, pos, vel, rc)
+                after = lifts[lifts > t]
+                out.append(dict(side=side, point=j, t_touchdown=t,
+                                into_swing=t - float(since),
+                                t_liftoff=float(after.min()) if after.size else float("nan"),
+                                knee_angle=float(x[walker.q_index(8 if side == "L" else 10)]),
+                                speed=float(-vel[2])))
+    return sorted(out, key=lambda e: e["t_touchdown"])

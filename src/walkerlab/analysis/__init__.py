@@ -1,7 +1,8 @@
 """Analysis of maps and hybrid flows: Poincaré maps, periodic orbits, continuation, ..."""
 
 from .continuation import (Bifurcation, Branch, BranchPoint, BranchRecord, continuation,
-                           iterated_map, neimark_sacker_angle, switch_branch)
+                           is_genuine_neimark_sacker, iterated_map, neimark_sacker_angle,
+                           switch_branch)
 from .grazing import (CorrectedMap, GrazingCircleMap, GrazingPoint, ImpactDiscontinuityMapping,
                       SquareRootScan, locate_grazing, square_root_map, square_root_map_scan)
 from .invariant_curves import (InvariantCurve, RotationCurve, angular_gaps, fit_invariant_curve,
@@ -20,5 +21,6 @@ __all__ = ["Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifo
            "TaylorCoefficients", "angular_gaps", "centre_manifold", "continuation",
            "find_periodic_orbit", "fit_invariant_curve", "fit_rotation_curve", "iterated_map",
            "locate_grazing", "lyapunov_spectrum", "lyapunov_spectrum_map", "multipliers_of",
-           "neimark_sacker_angle", "observed_order", "rotation_number", "square_root_map", "square_root_map_scan",
+           "neimark_sacker_angle", "is_genuine_neimark_sacker", "observed_order",
+           "rotation_number", "square_root_map", "square_root_map_scan",
            "stroboscopic_samples", "switch_branch", "taylor_coefficients"]

@@ -34,7 +34,7 @@ from .maps import Map, MapEvaluation
 from .orbits import PeriodicOrbit, find_periodic_orbit, orbit_from_evaluation
 
 __all__ = ["BranchPoint", "Bifurcation", "Branch", "BranchRecord", "continuation",
-           "switch_branch", "iterated_map", "neimark_sacker_angle"]
+           "switch_branch", "iterated_map", "neimark_sacker_angle", "is_genuine_neimark_sacker"]
 
 TESTS = ("fold", "branch_point", "flip", "neimark_sacker")
 
@@ -289,6 +289,29 @@ def neimark_sacker_angle(multipliers, tol: float = 0.05) -> float:
     mu = np.asarray(multipliers, dtype=complex)
     pair = [m for m in mu if abs(m.imag) > 1e-6 and abs(abs(m) - 1.0) < tol]
     return float(abs(np.angle(pair[0]))) if pair else float("nan")
+
+
+def is_genuine_neimark_sacker(multipliers, margin: float = 0.3, tol: float = 0.05) -> bool:
+    """Whether the multipliers at a Neimark–Sacker test zero have their complex pair on the
+    unit circle (within ``tol``) at an angle more than ``margin`` rad from 0 and from π.
+
+    Near the strong 1:1 and 1:2 resonances (angles 0 and π, where a fold or a flip is close)
+    no invariant circle need be born, so a bifurcation meant to create a quasiperiodic
+    motion should pass this test. The margin is a choice, not a theorem: the normal-form
+    coefficients that decide whether a torus is born are not computed here. (The 1:3 and
+    1:4 resonances, at 2π/3 and π/2, are not excluded; report their distance if it matters.)
+
+    Parameters
+    ----------
+    multipliers : array-like of complex
+        Multipliers at the test zero (a branch point's, or a located bifurcation's).
+    margin : float
+        Smallest distance (rad) of the pair's angle from 0 and from π.
+    tol : float
+        As in :func:`neimark_sacker_angle`.
+    """
+    angle = neimark_sacker_angle(multipliers, tol)
+    return bool(margin < angle < np.pi - margin)
 
 
 def _ns_test(mu):

@@ -12,8 +12,8 @@ import sys
 
 import numpy as np
 
-from ..analysis.continuation import (continuation, iterated_map, neimark_sacker_angle,
-                                     switch_branch)
+from ..analysis.continuation import (continuation, is_genuine_neimark_sacker, iterated_map,
+                                     neimark_sacker_angle, switch_branch)
 from ..analysis.orbits import find_periodic_orbit
 from ..errors import ContinuationError, WalkerlabError
 from ..gaits import load_gait, stride_map
@@ -191,11 +191,11 @@ def neimark_sacker_hip(gamma: float = QP_SLOPE, hip_min: float = 0.040) -> dict:
     return dict(br.to_record().as_dict(), gamma=gamma)
 
 
-def _genuine_neimark_sacker(bifurcations, margin: float = 0.3) -> list:
-    """The Neimark–Sacker points whose pair angle is at least ``margin`` rad from 0 and π (not
-    a strong 1:1 or 1:2 resonance)."""
+def _genuine_neimark_sacker(bifurcations) -> list:
+    """The Neimark–Sacker points of a stored branch away from the strong 1:1 and 1:2
+    resonances (:func:`~walkerlab.analysis.continuation.is_genuine_neimark_sacker`)."""
     return [b for b in bifurcations if b["kind"] == "neimark_sacker"
-            and margin < neimark_sacker_angle(_stored_complex(b["multipliers"])) < np.pi - margin]
+            and is_genuine_neimark_sacker(_stored_complex(b["multipliers"]))]
 
 
 def _stored_complex(pairs) -> np.ndarray:
@@ -649,8 +649,8 @@ STUDY_HELPERS = {"period_doubling": (_natural_steps, _limping_start, _second_fli
                  "knee_scan": (_natural_steps, _limping_start, _symmetric_start),
                  "neimark_sacker_slope": (_natural_steps, _toe_line_gait),
                  "neimark_sacker_hip": (_natural_steps, _toe_line_gait),
-                 "quasiperiodic_gait": (_genuine_neimark_sacker, _stored_complex,
-                                        neimark_sacker_hip)}
+                 "quasiperiodic_gait": (_genuine_neimark_sacker, is_genuine_neimark_sacker,
+                                        _stored_complex, neimark_sacker_hip)}
 
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
