@@ -63,6 +63,25 @@ def test_past_grazing_the_first_scuff_is_light_and_the_next_swing_scuffs_harder(
     assert len(tr.events.of("fall")) == 1
 
 
+def test_a_stored_grazing_variant_grazes_and_its_strides_past_grazing_repeat():
+    """One point of ``paper1-grazing-variants`` recomputed: the last gait of the first
+    variant that grazes is a fixed point of its stride map, and its first iterates past
+    grazing come out bit for bit."""
+    gv = paper1.run("paper1-grazing-variants")
+    row = next(r for r in gv["rows"] if r.get("grazes"))
+    rec = load_gait("2d_limping")
+    w = rec.walker()
+    fmap = rec.map(w)
+    z = np.asarray(row["branch"]["z"][-1])
+    fixed = {row["parameter"]: row["value"]}
+    fm = stride_map(w, reference=fmap.full_state(z), p=dict(fixed, gamma=row["gamma"]))
+    assert np.max(np.abs(fm(z) - z)) < 1e-8
+    past = row["past"][0]
+    again = paper1._iterate_past(w, fmap, z, dict(fixed, gamma=past["gamma"]),
+                                 min(past["strides"], 2))
+    assert np.array_equal(again["z"], np.asarray(past["z"])[:len(again["z"])])
+
+
 def test_the_stored_fold_of_the_asymmetric_walker_is_a_fold_and_its_branch_reconverges():
     sb = paper1.run("paper1-symmetry-breaking")
     rec = load_gait("2d_limping")

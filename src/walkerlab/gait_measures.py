@@ -129,7 +129,10 @@ def scuffs(walker, trajectory, *, p=None) -> list[dict]:
     locked since the point last lifted off, and that knee is free at the touchdown. Heel
     strikes are therefore not scuffs even when the knee has bounced off its stop before them
     (it did lock). A trajectory that starts with ``X`` in the air and the other foot down
-    starts in a swing of ``X``.
+    starts in a swing of ``X``. Once a walker has collapsed and both feet chatter on the
+    ground with bent knees, the feet land alternately and every landing is listed; stop
+    reading at the first scuff that holds the foot down (a long ``t_liftoff - t_touchdown``)
+    or at the fall.
 
     Parameters
     ----------

@@ -342,7 +342,9 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
         Name of the continuation parameter.
     p : mapping or array-like, optional
         Parameters (when ``start`` is a guess); the start value of ``parameter`` is taken
-        from here (or from ``start.p``).
+        from here (or from ``start.p``). Given with a ``PeriodicOrbit`` start, ``p`` replaces
+        the orbit's parameters: the map's defaults, overridden by the entries of a mapping
+        ``p``. Leave it out to continue from the orbit's own parameters.
     direction : {+1, -1}
         Initial direction of the parameter.
     ds, ds_min, ds_max : float

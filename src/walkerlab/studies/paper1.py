@@ -16,6 +16,7 @@ from ..analysis.continuation import (continuation, is_genuine_neimark_sacker, it
                                      neimark_sacker_angle, switch_branch)
 from ..analysis.orbits import find_periodic_orbit
 from ..errors import ContinuationError, WalkerlabError
+from ..gait_measures import swing_clearance
 from ..gaits import load_gait, stride_map
 from ..hybrid.integrate import integrate
 from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
@@ -25,7 +26,8 @@ from . import code_digest, compute_studies, run_study, study_main
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip",
            "quasiperiodic_gait", "hip_track", "gait_classification", "soft_knee_grazing",
-           "symmetry_breaking", "period_doubling", "knee_scan", "STUDIES", "compute_all"]
+           "grazing_variants", "GRAZING_VARIANTS", "symmetry_breaking", "period_doubling",
+           "knee_scan", "STUDIES", "compute_all"]
 
 #: the stored reference gaits (``data/gaits``) the studies start from
 GAITS = ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line")
@@ -38,6 +40,8 @@ BRANCH_OPTIONS = dict(ds=0.3, ds_max=1.0, scale=0.01, progress=False)
 
 
 def _symmetric_start(parameters):
+    """The 2D walker with ``parameters``, its half map and the symmetric gait on it, found by
+    Newton from the stored symmetric gait (``2d_symmetric``)."""
     rec = load_gait("2d_symmetric")
     w = walker_2d(**parameters)
     half = stride_map(w, symmetric=True, reference=np.array(rec.x))
@@ -322,22 +326,97 @@ def soft_knee_grazing(max_points: int = 12, past=(1e-5, 1e-4, 1e-3),
     record = branch.to_record().as_dict()
     z_graze = np.asarray(record["z"][-1])
     g_graze = float(record["parameter_values"][-1])
-    runs = []
-    for offset in past:
-        fm = stride_map(walker, reference=fmap.full_state(z_graze),
-                        p={"gamma": g_graze - offset})
-        iterates, error = [z_graze], None
-        for _ in range(strides):
-            try:
-                iterates.append(fm(iterates[-1]))
-            except WalkerlabError as exc:
-                error = str(exc)
-                break
-        runs.append(dict(gamma=g_graze - offset, strides=len(iterates) - 1, error=error,
-                         z=np.array(iterates)))
+    runs = [_iterate_past(walker, fmap, z_graze, {"gamma": g_graze - offset}, strides)
+            for offset in past]
     return dict(branch=record, past=runs,
                 grazing=dict(gamma=g_graze, z=z_graze, time=record["times"][-1],
                              multipliers=record["multipliers"][-1]))
+
+
+def _iterate_past(walker, fmap, z, p: dict, strides: int) -> dict:
+    """The stride map at parameters ``p`` iterated from ``z`` (a point of ``fmap``) until the
+    walker falls or ``strides`` strides are done: ``gamma``, ``strides`` completed, ``error``
+    (the fall's message, or None) and the section iterates ``z``."""
+    fm = stride_map(walker, reference=fmap.full_state(z), p=p)
+    iterates, error = [np.asarray(z, dtype=float)], None
+    for _ in range(strides):
+        try:
+            iterates.append(fm(iterates[-1]))
+        except WalkerlabError as exc:
+            error = str(exc)
+            break
+    return dict(gamma=p["gamma"], strides=len(iterates) - 1, error=error, z=np.array(iterates))
+
+
+#: the soft-knee walker's parameters changed by :func:`grazing_variants`: (name, factor)
+GRAZING_VARIANTS = (("c_ground_t", 0.2), ("k_ground_t", 0.2), ("c_ground", 0.5),
+                    ("k_ground", 0.3), ("c_knee", 0.5), ("c_knee_rebound", 0.25),
+                    ("c_hip", 4.0), ("k_knee", 1.25))
+
+
+def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int = 60,
+                     max_points: int = 14) -> dict:
+    """Does a nearby walker keep walking past grazing? The soft-knee walker of
+    ``paper1-soft-knee-grazing`` falls within a few strides past its grazing gait. Here one
+    reconstructed parameter at a time is scaled by a factor (``variants``: the ground's
+    tangential and normal springs and dampers, the knee stop's dampers, the hip damper, the
+    knee stop's stiffness): the stable symmetric gait of that branch at γ ≈ 0.0375 is carried
+    to the new value by natural steps, continued down in slope until the continuation stalls
+    (at grazing, or where the gait is lost), and, if that last gait is stable and grazes
+    (swing-foot clearance within 10 µm of zero: the stalled continuation ends a fraction of a
+    nanometre either side), the stride map is iterated from it at slopes ``past`` below it,
+    for up to ``strides`` strides.
+
+    Returns
+    -------
+    dict
+        ``start_gamma``; ``rows``: per variant ``parameter``, ``factor``, ``value``, and either
+        ``failed`` (the message) or ``branch`` (record), ``gamma`` and ``clearance`` (m) of
+        the last gait, ``stable``, ``grazes`` and ``past`` (as in ``paper1-soft-knee-grazing``;
+        empty unless it grazes).
+    """
+    sg = run("paper1-soft-knee-grazing")
+    rec = load_gait("2d_limping")
+    walker = rec.walker()
+    fmap = rec.map(walker)
+    gammas = np.asarray(sg["branch"]["parameter_values"])
+    k = int(np.argmax(gammas < 0.038))          # past the pitchfork: the symmetric gait
+    z0, g0 = np.asarray(sg["branch"]["z"][k]), float(gammas[k])
+    defaults = walker.parameter_vector()
+    rows = []
+    for name, factor in variants:
+        v0 = float(defaults[walker.parameter_index(name)])
+        row = dict(parameter=name, factor=factor, value=v0 * factor)
+        try:
+            values = v0 * (1 + (factor - 1) * np.linspace(0.2, 1.0, 5))
+            start = _natural_steps(fmap, z0, {"gamma": g0}, name, values)[-1]
+            fixed = {name: v0 * factor}
+            branch = continuation(fmap, start, "gamma", direction=-1,     # at start.p
+                                  max_points=max_points, bounds=(0.02, g0 + 1e-3),
+                                  **BRANCH_OPTIONS)
+        except WalkerlabError as exc:
+            row["failed"] = str(exc)
+            rows.append(row)
+            print(f"grazing variant {name} x{factor}: no gait ({exc})", file=sys.stderr,
+                  flush=True)
+            continue
+        record = branch.to_record().as_dict()
+        z, g = np.asarray(record["z"][-1]), float(record["parameter_values"][-1])
+        p = dict(fixed, gamma=g)
+        clearance = swing_clearance(walker, fmap.full_state(z), 2.5 * record["times"][-1],
+                                    p=p)["min"]
+        stable = bool(np.all(np.abs(_stored_complex(record["multipliers"][-1])) < 1))
+        grazes = bool(stable and abs(clearance) < 1e-5)
+        runs = ([_iterate_past(walker, fmap, z, dict(fixed, gamma=g - offset), strides)
+                 for offset in past] if grazes else [])
+        row.update(branch=record, gamma=g, clearance=clearance, stable=stable, grazes=grazes,
+                   past=runs)
+        rows.append(row)
+        print(f"grazing variant {name} x{factor}: last gait at gamma {g:.6f}, clearance "
+              f"{clearance:.1e} m, stable {stable}; past grazing: "
+              + (", ".join(f"{r['strides']} strides" + (" (fell)" if r["error"] else "")
+                           for r in runs) or "not iterated"), file=sys.stderr, flush=True)
+    return dict(start_gamma=g0, rows=rows)
 
 
 def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float = 0.03,
@@ -645,12 +724,17 @@ def knee_scan(knees=(800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0),
 
 
 #: the module's helper functions a study calls (their code is part of its digest)
-STUDY_HELPERS = {"period_doubling": (_natural_steps, _limping_start, _second_flip),
+STUDY_HELPERS = {"symmetric_branches": (_symmetric_start,),
+                 "limping_branch": (_symmetric_start,),
+                 "period_doubling": (_natural_steps, _limping_start, _second_flip),
                  "knee_scan": (_natural_steps, _limping_start, _symmetric_start),
                  "neimark_sacker_slope": (_natural_steps, _toe_line_gait),
                  "neimark_sacker_hip": (_natural_steps, _toe_line_gait),
                  "quasiperiodic_gait": (_genuine_neimark_sacker, is_genuine_neimark_sacker,
-                                        _stored_complex, neimark_sacker_hip)}
+                                        _stored_complex, neimark_sacker_hip),
+                 "soft_knee_grazing": (_iterate_past,),
+                 "grazing_variants": (_iterate_past, _natural_steps, _stored_complex,
+                                      swing_clearance, soft_knee_grazing)}
 
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
@@ -666,6 +750,7 @@ STUDIES = {
     "paper1-quasiperiodic": (quasiperiodic_gait, {}),
     "paper1-classification": (gait_classification, {}),
     "paper1-soft-knee-grazing": (soft_knee_grazing, {}),
+    "paper1-grazing-variants": (grazing_variants, {}),
     "paper1-symmetry-breaking": (symmetry_breaking, {}),
     "paper1-period-doubling": (period_doubling, {}),
     "paper1-symmetric-branches-knee-500": (symmetric_branches, {"parameters": {"k_knee": 500.0}}),
