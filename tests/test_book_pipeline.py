@@ -135,3 +135,26 @@ def test_chromium_check_fails_on_untypeset_math_and_missing_images(tmp_path):
     assert any("did not load" in f for f in report["figure.html"])
     assert report["error.html"]
     assert check_book.main([str(tmp_path)]) == 1
+
+
+kernel_start_failures = _load("kernel_start_failures").kernel_start_failures
+
+_KERNEL_DIED = """__________ /x/build/book-src/notebooks/02-a.ipynb ___________
+[gw0] linux -- Python 3.11.7
+NBMAKE INTERNAL ERROR
+Kernel died before replying to kernel_info
+"""
+_CELL_ERROR = """__________ /x/build/book-src/notebooks/03-b.ipynb ___________
+[gw1] linux -- Python 3.11.7
+---------------------------------------------------------------------------
+RuntimeError: a claim check failed
+"""
+
+
+def test_only_notebooks_whose_kernel_never_started_are_run_again():
+    died = "FAILED build/book-src/notebooks/02-a.ipynb::02-a.ipynb"
+    cell = "FAILED build/book-src/notebooks/03-b.ipynb::03-b.ipynb"
+    assert kernel_start_failures(_KERNEL_DIED + died) == ["build/book-src/notebooks/02-a.ipynb"]
+    assert kernel_start_failures(_CELL_ERROR + cell) == []
+    assert kernel_start_failures(_KERNEL_DIED + _CELL_ERROR + died + "\n" + cell) == []
+    assert kernel_start_failures("9 passed in 200 s") == []
