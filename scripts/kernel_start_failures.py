@@ -24,11 +24,10 @@ def kernel_start_failures(log: str) -> list[str]:
     # the failure sections: "____ <path> ____" headers up to the next header or summary
     sections = re.split(r"^_{3,} (\S+\.ipynb) _{3,}$", log, flags=re.M)
     reports = dict(zip(sections[1::2], sections[2::2]))
-    started = [nb for nb in failed
-               if not any(nb.endswith(Path(p).name) and "NBMAKE INTERNAL ERROR" in text
-                          and any(k in text for k in KERNEL_START)
-                          for p, text in reports.items())]
-    return failed if failed and not started else []
+    def kernel_never_started(nb):
+        return any(nb.endswith(Path(p).name) and "NBMAKE INTERNAL ERROR" in text
+                   and any(k in text for k in KERNEL_START) for p, text in reports.items())
+    return failed if failed and all(map(kernel_never_started, failed)) else []
 
 
 def main(argv=None) -> int:

@@ -180,3 +180,17 @@ def test_a_genuine_neimark_sacker_pair_lies_away_from_the_strong_resonances(angl
     mu = [np.exp(1j * angle), np.exp(-1j * angle), 0.4]
     assert wl.is_genuine_neimark_sacker(mu, margin) is genuine
     assert wl.is_genuine_neimark_sacker([4.0, 0.25, 0.3], margin) is False   # no pair at all
+
+
+def test_a_mapping_p_changes_only_its_entries_of_the_start_orbits_parameters():
+    """Continuing from an orbit with ``p={"a": ...}`` keeps the orbit's own value of the
+    continuation parameter (it used to fall back to the map's default)."""
+    fmap = wl.DiscreteMap(lambda z, p: z + p[0] - z ** 2 + p[1] * (z - np.sqrt(p[0])), 1,
+                          {"mu": 0.25, "a": 0.0})
+    orbit = wl.find_periodic_orbit(fmap, [0.6], p={"mu": 0.36})       # z = 0.6 at mu = 0.36
+    br = wl.continuation(fmap, orbit, "mu", p={"a": 0.1}, ds=0.01, max_points=3,
+                         progress=False)
+    assert br.parameter_values[0] == 0.36
+    assert abs(br.z[0, 0] - 0.6) < 1e-10 and br.points[0].orbit.p[1] == 0.1
+    with pytest.raises(wl.ModelError, match="expected 2 parameters"):
+        wl.continuation(fmap, orbit, "mu", p=[0.36], progress=False)

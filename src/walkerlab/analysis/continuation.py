@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -342,9 +342,9 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
         Name of the continuation parameter.
     p : mapping or array-like, optional
         Parameters (when ``start`` is a guess); the start value of ``parameter`` is taken
-        from here (or from ``start.p``). Given with a ``PeriodicOrbit`` start, ``p`` replaces
-        the orbit's parameters: the map's defaults, overridden by the entries of a mapping
-        ``p``. Leave it out to continue from the orbit's own parameters.
+        from here (or from ``start.p``). Given with a ``PeriodicOrbit`` start, a mapping
+        changes those entries of the orbit's parameters (the start is corrected there); a
+        full array replaces them.
     direction : {+1, -1}
         Initial direction of the parameter.
     ds, ds_min, ds_max : float
@@ -397,7 +397,10 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
         if kind not in TESTS:
             raise ModelError(f"unknown bifurcation test {kind!r}; choose from {TESTS}")
     if isinstance(start, PeriodicOrbit):
-        p0 = start.p if p is None else fmap.parameter_vector(p)
+        if p is None or isinstance(p, Mapping):        # the orbit's own, some changed
+            p0 = fmap.parameter_vector(start.p, **(p or {}))
+        else:
+            p0 = fmap.parameter_vector(p)
         z0 = start.z
     else:
         p0 = fmap.parameter_vector(p)
