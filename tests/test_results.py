@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from walkerlab.errors import WalkerlabError
-from walkerlab.results import cache_path, cached
+from walkerlab.analysis.orbits import multipliers_of
+from walkerlab.results import cache_path, cached, stored_complex, to_jsonable
 
 
 def test_cached_computes_once_and_keys_on_inputs(tmp_path, monkeypatch):
@@ -35,3 +36,24 @@ def test_corrupt_cache_file_raises_a_clear_error(tmp_path, monkeypatch):
     path.write_text("{not json")
     with pytest.raises(WalkerlabError, match="WALKERLAB_RECOMPUTE=broken"):
         cached("broken", {}, lambda: {}, folder=tmp_path)
+
+
+def test_stored_complex_reads_back_what_to_jsonable_writes():
+    values = np.array([[1 + 2j, -0.5 + 0j], [0j, 3 - 1e-17j]])
+    stored = json.loads(json.dumps(to_jsonable(values)))
+    back = stored_complex(stored)
+    assert back.dtype == complex and back.shape == (2, 2)
+    np.testing.assert_array_equal(back, values)
+
+
+def test_stored_complex_refuses_plain_reals():
+    with pytest.raises(WalkerlabError, match=r"\[re, im\] pairs"):
+        stored_complex([0.9, 0.5, 0.1])
+
+
+def test_multipliers_are_complex_even_when_all_are_real():
+    # numpy returns real eigenvalues for this matrix; stored results must have one form
+    vals, vecs = multipliers_of(np.diag([0.5, -2.0, 1.0]))
+    assert vals.dtype == complex
+    np.testing.assert_array_equal(vals, [-2.0, 1.0, 0.5])
+    assert stored_complex(to_jsonable(vals)).tolist() == vals.tolist()

@@ -1,9 +1,12 @@
 """Every chapter's cached studies: each one's result is stored for the current code and data,
 and data/cache holds nothing that no current study reads."""
 
+import importlib
+
 import pytest
 
-from walkerlab.studies import MODULES, stale_results, stored_paths
+from walkerlab.studies import (MODULES, constants_of, library_digest, source_digest,
+                               stale_results, stored_paths, study_key)
 
 STUDIES = [(module, name) for module in MODULES for name in stored_paths(module)]
 
@@ -30,3 +33,47 @@ def test_stale_results_finds_a_result_of_older_code(tmp_path):
     old.write_text("{}")
     (tmp_path / "unrelated-0000000000000000.json").write_text("{}")
     assert stale_results(tmp_path) == [old]
+
+
+def _package_copy(tmp_path):
+    """A small package tree: numerics modules, a plotting module and a study module."""
+    root = tmp_path / "walkerlab"
+    for rel in ("hybrid/integrate.py", "models/walker_kernels_template.py", "viz.py",
+                "studies/paper1.py", "gaits.py"):
+        (root / rel).parent.mkdir(parents=True, exist_ok=True)
+        (root / rel).write_text(f"# {rel}\n")
+    return root
+
+
+@pytest.mark.parametrize("rel, counts", [("hybrid/integrate.py", True),
+                                         ("models/walker_kernels_template.py", True),
+                                         ("gaits.py", True), ("viz.py", False),
+                                         ("studies/paper1.py", False)])
+def test_the_library_digest_covers_every_numerics_file(tmp_path, rel, counts):
+    root = _package_copy(tmp_path)
+    before = source_digest(root)
+    (root / rel).write_text((root / rel).read_text() + "x = 1\n")
+    assert (source_digest(root) != before) == counts
+
+
+def test_every_study_key_names_the_library_digest():
+    for module in MODULES:
+        mod = importlib.import_module(f"walkerlab.studies.{module}")
+        for name in mod.STUDIES:
+            key = study_key(mod.STUDIES, mod._inputs_digest, name)
+            assert key["_library"] == library_digest()
+
+
+LIMIT = 3
+TABLE = {"a": (1, 2)}
+
+
+def _uses_constants(x=LIMIT):
+    return [x + LIMIT for _ in TABLE]
+
+
+def test_constants_of_follows_the_values_a_function_names(monkeypatch):
+    before = constants_of(_uses_constants)
+    assert '"LIMIT": "3"' in before and "TABLE" in before
+    monkeypatch.setitem(globals(), "TABLE", {"a": (1, 3)})
+    assert constants_of(_uses_constants) != before

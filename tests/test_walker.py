@@ -211,3 +211,24 @@ def test_walker_return_map_saltation_monodromy_matches_finite_differences(name):
     # the position down the slope is left out of the map but does not feed back: the trivial
     # multiplier is checked, not skipped
     assert "trivial_multiplier" in report.errors and not report.skipped
+
+
+@pytest.mark.parametrize("name", ["2d_symmetric", "3d_heels"])
+def test_foot_point_velocities_are_the_rate_of_change_of_their_positions(name):
+    rec = load_gait(name)
+    w, x = rec.walker(), np.array(rec.x)
+    s = w.consistent_discrete(x)
+    xdot = w.f(x, s)
+    h = 1e-6
+    pos, vel = w.foot_points(x)
+    ahead, _ = w.foot_points(x + h * xdot)
+    behind, _ = w.foot_points(x - h * xdot)
+    assert pos.shape == vel.shape == (2 * w.points_per_foot, 3)
+    np.testing.assert_allclose((ahead - behind) / (2 * h), vel, rtol=0, atol=1e-7)
+    # mid-swing section: the left (swing) foot is in the air, the right one pressed in
+    m = w.points_per_foot
+    assert np.all(pos[:m, 2] > 0.05) and pos[m, 2] < 0
+    assert list(s[:2 * m]) == [0 if z > 0 else 1 if v <= 0 else 2
+                               for z, v in zip(pos[:, 2], vel[:, 2])]
+    sk = w.skeleton(x)
+    np.testing.assert_array_equal(np.vstack([sk["feet_L"], sk["feet_R"]]), pos)

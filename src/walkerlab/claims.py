@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import asdict, dataclass
 from functools import lru_cache
 from importlib import resources
@@ -34,6 +33,7 @@ import numpy as np
 
 from .errors import ClaimError
 from .paths import results_dir
+from .results import write_json_atomic
 
 __all__ = [
     "STATUSES",
@@ -221,13 +221,8 @@ class ClaimRecorder:
         if missing:
             raise ClaimError(f"notebook {self.notebook!r} did not record {', '.join(missing)}; "
                              "record each with check() or not_attempted()")
-        self.directory.mkdir(parents=True, exist_ok=True)
         target = self.directory / f"{self.notebook}.json"
-        payload = json.dumps([c.as_record() for c in self.claims], indent=1)
-        fd, tmp = tempfile.mkstemp(dir=self.directory, prefix=f".{self.notebook}.", suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(payload)
-        os.replace(tmp, target)
+        write_json_atomic(target, [c.as_record() for c in self.claims], indent=1)
         return target
 
     def table(self) -> str:

@@ -59,10 +59,7 @@ def swing_clearance(walker, x0, duration: float, *, p=None, samples_per_second: 
     ModelError
         If the walker has no knee-lock events (a kneeless model has no scuffing window).
     """
-    names = walker.event_names
-    if "knee_lock_L" not in names:
-        raise ModelError(f"model {walker.name!r} has no knee_lock events; swing clearance is "
-                         "measured from lift-off to knee lock")
+    _require_knee_locks(walker, "swing clearance is measured from lift-off to knee lock")
     n = max(int(duration * samples_per_second), 10)
     x0 = np.asarray(x0, dtype=float)
     tr = integrate(walker, x0, duration, s0=walker.consistent_discrete(x0, p), p=p,
@@ -158,13 +155,10 @@ def scuffs(walker, trajectory, *, p=None) -> list[dict]:
     ModelError
         If the walker has no knee-lock events.
     """
-    names = walker.event_names
-    if "knee_lock_L" not in names:
-        raise ModelError(f"model {walker.name!r} has no knee_lock events; a scuff is a "
-                         "touchdown before the knee locks")
+    _require_knee_locks(walker, "a scuff is a touchdown before the knee locks")
     pv = walker.parameter_vector(p)
     log = trajectory.events
-    m, nq = walker.points_per_foot, walker.nq
+    m = walker.points_per_foot
     if len(log) == 0:
         return []
     start = log.s_before[0]
@@ -194,15 +188,18 @@ def scuffs(walker, trajectory, *, p=None) -> list[dict]:
                 if (not swinging or np.any((locks > since) & (locks < t))
                         or log.s_before[i][2 * m + si] != 0):
                     continue
-                x = np.ascontiguousarray(log.x_before[i], dtype=float)
-                fr = np.empty(36)
-                walker.equations.shank_frames(x[:nq].copy(), x[nq:2 * nq].copy(), pv, fr)
-                pos, vel, rc = np.empty(3), np.empty(3), np.empty(3)
-                walker.kernels.point_state(fr, si, pv, k, pos, vel, rc)
+                x = log.x_before[i]
+                _, vel = walker.foot_points(x, pv)
                 after = lifts[lifts > t]
                 out.append(dict(side=side, point=j, t_touchdown=t,
                                 into_swing=t - float(since),
                                 t_liftoff=float(after.min()) if after.size else float("nan"),
                                 knee_angle=float(x[walker.q_index(8 if side == "L" else 10)]),
-                                speed=float(-vel[2])))
+                                speed=float(-vel[k, 2])))
     return sorted(out, key=lambda e: e["t_touchdown"])
+
+
+def _require_knee_locks(walker, why: str) -> None:
+    """Raise :class:`ModelError` (saying ``why``) unless ``walker`` has knee-lock events."""
+    if "knee_lock_L" not in walker.event_names:
+        raise ModelError(f"model {walker.name!r} has no knee_lock events; {why}")

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -32,6 +31,7 @@ from .analysis.poincare import PoincareMap
 from .errors import ModelError, SectionError
 from .hybrid.integrate import integrate
 from .models import walker as walker_models
+from .results import stored_complex, to_jsonable, write_json_atomic
 
 __all__ = ["stride_map", "settle", "GaitRecord", "save_gait", "load_gait", "DATA_DIR",
            "FACTORIES", "gait_symmetry_error"]
@@ -176,26 +176,23 @@ class GaitRecord:
 
     @property
     def multipliers_complex(self) -> np.ndarray:
-        return np.array([complex(a, b) for a, b in self.multipliers])
+        """The stored multipliers as complex numbers."""
+        return stored_complex(self.multipliers)
 
     @classmethod
     def from_orbit(cls, name, factory, factory_args, parameters, orbit: PeriodicOrbit,
                    notes="", **extra) -> "GaitRecord":
         return cls(name, factory, dict(factory_args), dict(parameters),
                    orbit.map.transform is not None, orbit.map.full_state(orbit.z).tolist(),
-                   float(orbit.time), [[float(m.real), float(m.imag)] for m in orbit.multipliers],
+                   float(orbit.time), to_jsonable(orbit.multipliers),
                    notes, extra)
 
 
 def save_gait(record: GaitRecord, folder: str | os.PathLike | None = None) -> Path:
     """Write ``<folder>/<name>.json`` atomically (default ``data/gaits``)."""
     folder = Path(folder) if folder is not None else DATA_DIR
-    folder.mkdir(parents=True, exist_ok=True)
     target = folder / f"{record.name}.json"
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{record.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        json.dump(asdict(record), fh, indent=1)
-    os.replace(tmp, target)
+    write_json_atomic(target, asdict(record), indent=1)
     return target
 
 

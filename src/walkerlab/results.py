@@ -21,7 +21,8 @@ import numpy as np
 
 from .errors import WalkerlabError
 
-__all__ = ["cached", "cache_path", "CACHE_DIR", "to_jsonable", "write_json_atomic", "digest"]
+__all__ = ["cached", "cache_path", "CACHE_DIR", "to_jsonable", "stored_complex", "write_json_atomic",
+           "digest"]
 
 CACHE_DIR = Path(__file__).resolve().parents[2] / "data" / "cache"   # the checkout's data/
 
@@ -43,6 +44,31 @@ def to_jsonable(value):
     if isinstance(value, (np.bool_,)):
         return bool(value)
     return value
+
+
+def stored_complex(pairs) -> np.ndarray:
+    """Complex numbers back from their stored form: :func:`to_jsonable` writes a complex
+    number as ``[re, im]``, so an array of them is nested lists whose last axis has length 2.
+
+    Parameters
+    ----------
+    pairs : array_like
+        ``[re, im]`` pairs, shape ``(..., 2)`` (e.g. a stored list of multipliers).
+
+    Returns
+    -------
+    ndarray of complex, shape ``pairs.shape[:-1]``
+
+    Raises
+    ------
+    WalkerlabError
+        If the last axis is not of length 2 (e.g. real numbers stored as plain floats).
+    """
+    a = np.asarray(pairs, dtype=float)
+    if a.ndim == 0 or a.shape[-1] != 2:
+        raise WalkerlabError(f"expected [re, im] pairs (last axis of length 2), got shape "
+                             f"{a.shape}; real values are stored as plain numbers")
+    return a[..., 0] + 1j * a[..., 1]
 
 
 def digest(name: str, inputs: dict) -> str:

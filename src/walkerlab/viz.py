@@ -7,7 +7,6 @@ bifurcations are marked and labelled.
 
 from __future__ import annotations
 
-from typing import Callable
 
 import numpy as np
 

@@ -1,7 +1,8 @@
 """The passive walker family (thesis chapter 3): 2D, planar, extended 2D and 3D walkers.
 
 Every walker comes from one Kane's-method derivation (:mod:`walkerlab.mechanics.walker_equations`)
-and one set of hybrid kernels (``walker_kernels_template.py``). The variants differ by which
+and one set of hybrid kernels (``walker_kernels_template.py``, with the analytic state
+Jacobian of the vector field in ``walker_jacobian_template.py``). The variants differ by which
 coordinates are held fixed and by parameters — hip width, the number and position of the
 foot contact points — never by copies of the equations:
 
@@ -39,7 +40,7 @@ from ..mechanics import walker_equations as weq
 from ..mechanics.codegen import CodegenTimes, GeneratedFunction, generate_source, \
     load_cached_module
 
-__all__ = ["PARAMETERS", "SOURCE_FILES", "WalkerSystem", "walker_2d", "planar_walker", "extended_2d_walker",
+__all__ = ["PARAMETERS", "WalkerSystem", "walker_2d", "planar_walker", "extended_2d_walker",
            "walker_3d", "walker_from_parameters", "codegen_report"]
 
 _T = "thesis App. A"
@@ -162,12 +163,6 @@ def _derivation_key(variant: str) -> str:
 _MODULES: dict = {}
 _TIMES: dict = {}
 
-#: Source files that determine the walker models besides this module: the derivation, the
-#: code generator and the kernel templates (cached studies include them in their keys).
-SOURCE_FILES = (Path(weq.__file__), Path(__file__).parents[1] / "mechanics" / "codegen.py",
-                Path(__file__).with_name("walker_kernels_template.py"),
-                Path(__file__).with_name("walker_jacobian_template.py"))
-
 
 def _modules(variant: str):
     """The generated equations and kernels of a variant (cached on disk and in memory)."""
@@ -250,19 +245,10 @@ class WalkerSystem(HybridSystem):
         pv = self.parameter_vector(p)
         m = self.points_per_foot
         s = np.zeros(2 * m + 2, dtype=np.int64)
+        pos, vel = self.foot_points(x, pv)
+        for k in range(2 * m):
+            s[k] = 0 if pos[k, 2] > 0 else (1 if vel[k, 2] <= 0 else 2)
         q, u = x[:self.nq].copy(), x[self.nq:2 * self.nq].copy()
-        fr = np.empty(36)
-        self.equations.shank_frames(q, u, pv, fr)
-        f0 = self.equations.FOOT0
-        for si in range(2):
-            Rm = fr[18 * si + 3:18 * si + 12].reshape(3, 3)
-            omega = fr[18 * si + 15:18 * si + 18]
-            for j in range(m):
-                k = si * m + j
-                rc = Rm @ pv[f0 + 3 * k:f0 + 3 * k + 3]
-                height = fr[18 * si + 2] + rc[2]
-                rate = fr[18 * si + 14] + np.cross(omega, rc)[2]
-                s[k] = 0 if height > 0 else (1 if rate <= 0 else 2)
         qd = np.empty(self.nq)
         self.equations.kinematics(q, u, pv, qd)
         split = pv[self.parameter_index("c_knee_rebound")] != pv[self.parameter_index("c_knee")]
@@ -277,18 +263,28 @@ class WalkerSystem(HybridSystem):
         x = np.ascontiguousarray(x, dtype=float)
         s = np.ascontiguousarray(s, dtype=np.int64)
         pv = self.parameter_vector(p)
-        nq, m = self.nq, self.points_per_foot
-        fr = np.empty(36)
-        self.equations.shank_frames(x[:nq].copy(), x[nq:2 * nq].copy(), pv, fr)
+        m = self.points_per_foot
         q1 = x[self.q_index(1)]
         q2 = x[self.q_index(2)] if 2 in self.free else 0.0
-        pos, vel, rc, F = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+        pos, vel = self.foot_points(x, pv)
         out = np.empty((2 * m, 3))
         for k in range(2 * m):
-            self.kernels.point_state(fr, k // m, pv, k, pos, vel, rc)
-            self.kernels.contact_force(x, s, pv, q1, q2, k, m, pos, vel, F)
-            out[k] = F
+            self.kernels.contact_force(x, s, pv, q1, q2, k, m, pos[k], vel[k], out[k])
         return out
+
+    def foot_points(self, x, p=None) -> tuple[np.ndarray, np.ndarray]:
+        """Position (m) and velocity (m/s) of every foot point, N components, each of shape
+        (2m, 3): the left foot's points first, in the order of the parameters
+        ``foot_L0_x, ...`` (the point kinematics of the model kernels)."""
+        x = np.asarray(x, dtype=float)
+        pv = self.parameter_vector(p)
+        m = self.points_per_foot
+        fr = np.empty(36)
+        self.equations.shank_frames(x[:self.nq].copy(), x[self.nq:2 * self.nq].copy(), pv, fr)
+        pos, vel, rc = np.empty((2 * m, 3)), np.empty((2 * m, 3)), np.empty(3)
+        for k in range(2 * m):
+            self.kernels.point_state(fr, k // m, pv, k, pos[k], vel[k], rc)
+        return pos, vel
 
     def section_coordinates(self) -> list[int]:
         """State indices that are coordinates of a Poincaré map of the walker: all but the
@@ -338,18 +334,11 @@ class WalkerSystem(HybridSystem):
         q, u = x[:self.nq].copy(), x[self.nq:2 * self.nq].copy()
         pts = np.empty(12)
         self.equations.skeleton(q, u, pv, pts)
-        fr = np.empty(36)
-        self.equations.shank_frames(q, u, pv, fr)
         out = {"hip_L": pts[0:3], "hip_R": pts[3:6], "knee_L": pts[6:9], "knee_R": pts[9:12]}
         out["hip_centre"] = 0.5 * (pts[0:3] + pts[3:6])
-        f0 = self.equations.FOOT0
-        for si, side in enumerate("LR"):
-            Rm = fr[18 * si + 3:18 * si + 12].reshape(3, 3)
-            feet = []
-            for j in range(self.points_per_foot):
-                k = si * self.points_per_foot + j
-                feet.append(fr[18 * si:18 * si + 3] + Rm @ pv[f0 + 3 * k:f0 + 3 * k + 3])
-            out["feet_" + side] = np.array(feet)
+        feet, _ = self.foot_points(x, pv)
+        m = self.points_per_foot
+        out["feet_L"], out["feet_R"] = feet[:m], feet[m:]
         return out
 
 

@@ -157,7 +157,7 @@ _POINT_WORK = 12 + 9 * NZ
 @K.jac_kernel
 def jac(x, s, p, J):
     n = x.size
-    size = (3 * NQ + 36 + NW + 12 + NQ * NZ + 36 * NZ + NQ * NQ + 3 * NQ * NQ + NQ * NW
+    size = (4 * NQ + 36 + NW + 12 + NQ * NZ + 36 * NZ + 3 * NQ * NQ + NQ * NW
             + NW * n + NQ * n + _FRAME_WORK + _POINT_WORK)
     buf = np.empty(size)
     o = 0

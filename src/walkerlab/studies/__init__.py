@@ -2,11 +2,16 @@
 (stored with :func:`walkerlab.results.cached`).
 
 Each chapter's module (:data:`MODULES`) has a ``STUDIES`` table (name -> function and default
-inputs), an ``_inputs_digest(function)`` (the hash of the code and data a study depends on
-besides its arguments), a ``run(name)`` that loads or computes one study, and a command line
+inputs), an ``_inputs_digest(function)`` (the hash of the study's own code and the data files
+it reads), a ``run(name)`` that loads or computes one study, and a command line
 (``python -m walkerlab.studies.paperN [name ...]``) built from the helpers below. Results that
 no current study can read (left by older code) are listed by :func:`stale_results` and
-deleted by ``python -m walkerlab.studies --prune``."""
+deleted by ``python -m walkerlab.studies --prune``.
+
+A study's cache key (:func:`study_key`) holds its default inputs, its own digest and
+:func:`library_digest`, the hash of every numerical module of the library: a change anywhere
+in the models, integrators, analysis or control code recomputes every study, so a stored
+result is always the one the current code gives (bit for bit)."""
 
 from __future__ import annotations
 
@@ -14,16 +19,24 @@ import argparse
 import hashlib
 import importlib
 import inspect
+import json
+from functools import lru_cache
 from pathlib import Path
 from typing import Callable, Iterable
 
 from ..results import CACHE_DIR, cache_path, cached, to_jsonable
 
-__all__ = ["MODULES", "code_digest", "run_study", "study_key", "study_path", "stored_paths",
+__all__ = ["MODULES", "NOT_NUMERICS", "code_digest", "constants_of", "library_digest",
+           "source_digest", "run_study", "study_key", "study_path", "stored_paths",
            "stale_results", "compute_studies", "study_main"]
 
 #: the chapters' study modules (``walkerlab.studies.<name>``)
 MODULES = ("paper1", "paper2", "paper3", "paper5", "paper6", "paper7")
+
+#: modules of the library (paths relative to the package) that no computed number depends
+#: on: plotting, the claim records, the conformance checks, progress lines and folder names.
+#: Every other source file of the package outside ``studies/`` is in :func:`library_digest`.
+NOT_NUMERICS = ("viz.py", "claims.py", "conformance.py", "progress.py", "paths.py")
 
 
 def code_digest(*parts) -> str:
@@ -42,6 +55,58 @@ def code_digest(*parts) -> str:
     return h.hexdigest()[:16]
 
 
+def constants_of(*functions) -> str:
+    """The values a function's source only names, as sorted JSON text: its default
+    arguments and the plain-data module constants (upper-case globals whose values are
+    numbers, strings, or tuples, lists and dicts of them) its code refers to, for digests
+    that hash single functions. Tables holding functions (``STUDIES``) are left out.
+
+    Parameters
+    ----------
+    *functions : function
+        Plain Python functions (their nested functions and comprehensions are included).
+    """
+    found = {}
+    for fn in functions:
+        names, stack = set(), [fn.__code__]
+        while stack:
+            code = stack.pop()
+            names.update(code.co_names)
+            stack.extend(c for c in code.co_consts if inspect.iscode(c))
+        values = {f"{fn.__qualname__}.defaults": fn.__defaults__,
+                  f"{fn.__qualname__}.kwdefaults": fn.__kwdefaults__}
+        values.update((name, fn.__globals__[name]) for name in names
+                      if name.isupper() and name in fn.__globals__)
+        for name, value in values.items():
+            try:
+                found[name] = json.dumps(to_jsonable(value), sort_keys=True)
+            except TypeError:
+                continue
+    return json.dumps(found, sort_keys=True)
+
+
+@lru_cache(maxsize=1)
+def library_digest() -> str:
+    """16 hex digits of SHA-256 over the library's numerical source (:func:`source_digest`
+    of the installed package). It covers the walker derivation and kernel templates, the
+    integrators, the analysis, control and gait code. Computed once per process, so editing
+    the source while a study runs does not change the key its result is stored under."""
+    return source_digest(Path(__file__).resolve().parents[1])
+
+
+def source_digest(root: str | Path) -> str:
+    """16 hex digits of SHA-256 over every ``*.py`` file under the package folder ``root``
+    (with its relative path, in sorted order) outside ``studies/`` and :data:`NOT_NUMERICS`."""
+    root = Path(root)
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        rel = f.relative_to(root)
+        if rel.parts[0] == "studies" or rel.as_posix() in NOT_NUMERICS:
+            continue
+        h.update(rel.as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
 def run_study(studies: dict, digest: Callable, name: str) -> dict:
     """The result of study ``name`` from the cache (computed and stored if absent).
 
@@ -50,8 +115,9 @@ def run_study(studies: dict, digest: Callable, name: str) -> dict:
     studies : dict
         Study name -> ``(function, default inputs)``.
     digest : callable
-        ``digest(function) -> str``: a hash of the code and data the study depends on
-        besides its arguments; it is part of the cache key, so a change recomputes.
+        ``digest(function) -> str``: a hash of the study's own code and the data files it
+        reads; it is part of the cache key (with :func:`library_digest`), so a change
+        recomputes.
     name : str
     """
     fn, inputs = studies[name]
@@ -86,9 +152,11 @@ def stale_results(folder: str | Path | None = None) -> list:
 
 
 def study_key(studies: dict, digest: Callable, name: str) -> dict:
-    """The cache key of study ``name``: its default inputs and the digest of its code."""
+    """The cache key of study ``name``: its default inputs, the digest of its own code and
+    data (``digest(function)``) and the digest of the library's numerics
+    (:func:`library_digest`)."""
     fn, inputs = studies[name]
-    return dict(inputs, _depends=digest(fn))
+    return dict(inputs, _depends=digest(fn), _library=library_digest())
 
 
 def compute_studies(run: Callable[[str], dict], names: Iterable[str]) -> None:

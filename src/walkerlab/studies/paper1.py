@@ -14,14 +14,15 @@ import numpy as np
 
 from ..analysis.continuation import (continuation, is_genuine_neimark_sacker, iterated_map,
                                      neimark_sacker_angle, switch_branch)
-from ..analysis.orbits import find_periodic_orbit
+from ..analysis.orbits import find_periodic_orbit, multipliers_of
 from ..errors import ContinuationError, WalkerlabError
 from ..gait_measures import swing_clearance
 from ..gaits import load_gait, stride_map
 from ..hybrid.integrate import integrate
 from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
 from ..reference_gaits import embed_2d_state
-from . import code_digest, compute_studies, run_study, study_main
+from ..results import stored_complex
+from . import code_digest, compute_studies, constants_of, run_study, study_main
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip",
@@ -98,9 +99,7 @@ def foot_width_scan(widths=(0.04, 0.05, 0.06, 0.065, 0.07, 0.075, 0.08, 0.1, 0.1
         x3 = embed_2d_state(w2, x2, w3)
         half = stride_map(w3, symmetric=True, reference=x3)
         ev = half.evaluate(x3[half.free], jacobian=True)
-        mu = np.linalg.eigvals(ev.jacobian)
-        mu = mu[np.argsort(-np.abs(mu))]
-        rows.append(dict(foot_half_width=wf, multipliers=mu,
+        rows.append(dict(foot_half_width=wf, multipliers=multipliers_of(ev.jacobian)[0],
                          residual=float(np.max(np.abs(ev.image - x3[half.free])))))
     return dict(rows=rows, planar_multipliers=rec.multipliers)
 
@@ -199,13 +198,7 @@ def _genuine_neimark_sacker(bifurcations) -> list:
     """The Neimark–Sacker points of a stored branch away from the strong 1:1 and 1:2
     resonances (:func:`~walkerlab.analysis.continuation.is_genuine_neimark_sacker`)."""
     return [b for b in bifurcations if b["kind"] == "neimark_sacker"
-            and is_genuine_neimark_sacker(_stored_complex(b["multipliers"]))]
-
-
-def _stored_complex(pairs) -> np.ndarray:
-    """Complex numbers from their stored (re, im) pairs."""
-    a = np.asarray(pairs, dtype=float)
-    return a[:, 0] + 1j * a[:, 1]
+            and is_genuine_neimark_sacker(stored_complex(b["multipliers"]))]
 
 
 def quasiperiodic_gait(past: float = 1e-5, kicks=(2e-3, 4.5e-3), iterates: int = 2400,
@@ -258,7 +251,7 @@ def quasiperiodic_gait(past: float = 1e-5, kicks=(2e-3, 4.5e-3), iterates: int =
         runs.append(dict(kick=kick, amplitude=[[a.real, a.imag] for a in amplitude], fell=fell,
                          points=points[-keep:]))
     return dict(found=True, gamma=branch["gamma"], hip_half_width=float(hip), ns_parameter=hip_ns,
-                ns_angle=neimark_sacker_angle(_stored_complex(ns[0]["multipliers"])), orbit=orbit.z,
+                ns_angle=neimark_sacker_angle(stored_complex(ns[0]["multipliers"])), orbit=orbit.z,
                 multipliers=mu, runs=runs, coordinates=[half.system.states[i] for i in half.free])
 
 
@@ -405,7 +398,7 @@ def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int 
         p = dict(fixed, gamma=g)
         clearance = swing_clearance(walker, fmap.full_state(z), 2.5 * record["times"][-1],
                                     p=p)["min"]
-        stable = bool(np.all(np.abs(_stored_complex(record["multipliers"][-1])) < 1))
+        stable = bool(np.all(np.abs(stored_complex(record["multipliers"][-1])) < 1))
         grazes = bool(stable and abs(clearance) < 1e-5)
         runs = ([_iterate_past(walker, fmap, z, dict(fixed, gamma=g - offset), strides)
                  for offset in past] if grazes else [])
@@ -730,11 +723,9 @@ STUDY_HELPERS = {"symmetric_branches": (_symmetric_start,),
                  "knee_scan": (_natural_steps, _limping_start, _symmetric_start),
                  "neimark_sacker_slope": (_natural_steps, _toe_line_gait),
                  "neimark_sacker_hip": (_natural_steps, _toe_line_gait),
-                 "quasiperiodic_gait": (_genuine_neimark_sacker, is_genuine_neimark_sacker,
-                                        _stored_complex, neimark_sacker_hip),
+                 "quasiperiodic_gait": (_genuine_neimark_sacker, neimark_sacker_hip),
                  "soft_knee_grazing": (_iterate_past,),
-                 "grazing_variants": (_iterate_past, _natural_steps, _stored_complex,
-                                      swing_clearance, soft_knee_grazing)}
+                 "grazing_variants": (_iterate_past, _natural_steps, soft_knee_grazing)}
 
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
@@ -761,14 +752,11 @@ STUDIES = {
 
 
 def _inputs_digest(fn) -> str:
-    """Hash of what a study depends on besides its arguments: its own code, the walker
-    models (with their derivation and kernel templates), the integrator core, the gait
-    helpers and the stored reference gaits the studies start from."""
-    from .. import gaits
-    from ..hybrid import core
-    from ..models import walker as walker_module
-    return code_digest(fn, *STUDY_HELPERS.get(fn.__name__, ()), walker_module,
-                       *walker_module.SOURCE_FILES, core, gaits, embed_2d_state,
+    """Hash of what a study depends on besides its arguments and the library
+    (:func:`~walkerlab.studies.library_digest`): its own code and helpers with the
+    constants and defaults they use, and the stored reference gaits the studies start from."""
+    helpers = STUDY_HELPERS.get(fn.__name__, ())
+    return code_digest(fn, *helpers, constants_of(fn, *helpers),
                        *gait_files(STUDY_GAITS.get(fn.__name__, ())))
 
 

@@ -20,16 +20,14 @@ import sys
 
 import numpy as np
 
-from .. import foot_width
-from ..analysis import normal_forms
 from ..analysis.normal_forms import CentreManifold, centre_manifold
-from ..analysis.orbits import find_periodic_orbit
+from ..analysis.orbits import find_periodic_orbit, multipliers_of
 from ..errors import WalkerlabError
 from ..foot_width import FootWidthMap
 from ..gaits import load_gait
 from ..models.walker import extended_2d_walker, walker_2d
 from ..reference_gaits import embed_2d_state
-from . import code_digest, compute_studies, run_study, study_main
+from . import code_digest, compute_studies, constants_of, run_study, study_main
 from .paper1 import _inputs_digest as _paper1_digest
 
 __all__ = ["EXPANSION", "WIDTHS", "gait_map", "lateral_multipliers", "lateral_jacobian",
@@ -64,8 +62,7 @@ def lateral_multipliers(fmap: FootWidthMap, jacobian: np.ndarray) -> tuple:
     out = []
     for sign in (1.0, -1.0):
         B = vecs[:, np.abs(vals - sign) < 0.5]
-        mu = np.linalg.eigvals(B.T @ jacobian @ B)
-        out.append(mu[np.argsort(-np.abs(mu), kind="stable")])
+        out.append(multipliers_of(B.T @ jacobian @ B)[0])
     return tuple(out)
 
 
@@ -89,7 +86,7 @@ def normal_form(eps0: float = EXPANSION["eps0"], steps=EXPANSION["steps"],
     convergence = _convergence(cm)
     planar, lateral = lateral_multipliers(fmap, J)
     return dict(manifold=cm.as_dict(), convergence=convergence, eps0=eps0,
-                coordinates=list(fmap.coordinate_names), multipliers=np.linalg.eigvals(J),
+                coordinates=list(fmap.coordinate_names), multipliers=multipliers_of(J)[0],
                 planar=planar, lateral=lateral, evaluations=cm.evaluations)
 
 
@@ -126,8 +123,7 @@ def slow_multiplier_scan(eps=tuple(np.round(np.arange(0.1, 2.01, 0.025), 4))) ->
     fmap, z0 = gait_map(1.0)
     rows = []
     for e in eps:
-        mu = np.linalg.eigvals(lateral_jacobian(fmap, z0, (e, 0.0)))
-        mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+        mu = multipliers_of(lateral_jacobian(fmap, z0, (e, 0.0)))[0]
         k = int(np.argmin(np.abs(mu + 1.0)))
         rows.append(dict(eps=float(e), lateral=mu, slow=mu[k].real))
     return dict(rows=rows)
@@ -172,7 +168,7 @@ def asymmetric_normal_form(eps0: float = ASYMMETRY["eps0"], steps=ASYMMETRY["ste
                          centre=1, normalize=fmap.coordinate_names.index("q5"), steps=steps,
                          levels=levels, order=order, jacobian=J)
     return dict(manifold=cm.as_dict(), convergence=_convergence(cm), eps0=eps0,
-                multipliers=np.linalg.eigvals(J), evaluations=cm.evaluations)
+                multipliers=multipliers_of(J)[0], evaluations=cm.evaluations)
 
 
 def asymmetric_manifold() -> CentreManifold:
@@ -229,12 +225,12 @@ STUDIES = {
 
 
 def _inputs_digest(fn) -> str:
-    """Paper 1's digest (the study's code, walker models, gaits, stored gaits) plus the
-    normal-form module, the walker map, this module's helpers and the normal-form studies
-    that the others start from."""
-    return code_digest(_paper1_digest(fn), normal_forms, foot_width, gait_map,
-                       lateral_multipliers, lateral_jacobian, _convergence, manifold,
-                       normal_form, asymmetric_manifold, asymmetric_normal_form)
+    """Paper 1's digest (the study's code and constants, the stored gaits) plus this module's
+    helpers and the normal-form studies that the others start from, with the constants they
+    use (the library is in every study's key: :func:`~walkerlab.studies.library_digest`)."""
+    helpers = (gait_map, lateral_multipliers, lateral_jacobian, _convergence, manifold,
+               normal_form, asymmetric_manifold, asymmetric_normal_form)
+    return code_digest(_paper1_digest(fn), *helpers, constants_of(fn, *helpers))
 
 
 def run(name: str) -> dict:

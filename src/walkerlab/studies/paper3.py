@@ -313,12 +313,9 @@ STUDIES = {
 
 
 def _inputs_digest(fn) -> str:
-    """Hash of what a study depends on besides its arguments: this module, the model and
-    the analysis modules it calls."""
-    from ..analysis import grazing, invariant_curves, lyapunov
-    from ..models import impact_oscillator
-    return code_digest(fn, sys.modules[__name__], impact_oscillator, grazing,
-                       invariant_curves, lyapunov)
+    """Hash of what a study depends on besides its arguments and the library
+    (:func:`~walkerlab.studies.library_digest`): this module and the study's name."""
+    return code_digest(sys.modules[__name__], fn.__name__)
 
 
 def run(name: str) -> dict:

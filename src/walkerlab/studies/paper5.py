@@ -19,12 +19,8 @@ import numpy as np
 
 from ..analysis.orbits import find_periodic_orbit
 from ..analysis.poincare import PoincareMap
-from ..control import discontinuity, inputs, simulation
 from ..control.discontinuity import ControlledMap, place_multipliers
 from ..control.simulation import basin_of_attraction
-from ..hybrid import core
-from ..models import braille_printer as printer_module
-from ..models import hopping_robot as hopper_module
 from ..models.braille_printer import braille_printer
 from ..models.hopping_robot import hopping_contact, hopping_robot
 from . import code_digest, run_study, study_main
@@ -146,10 +142,9 @@ STUDIES = {
 
 
 def _inputs_digest(fn) -> str:
-    """Hash of the code a study runs besides its arguments: itself, the control modules, the
-    two models and the integrator core."""
-    return code_digest(sys.modules[__name__], discontinuity, inputs, simulation,
-                       printer_module, hopper_module, core, fn.__name__)
+    """Hash of what a study depends on besides its arguments and the library
+    (:func:`~walkerlab.studies.library_digest`): this module and the study's name."""
+    return code_digest(sys.modules[__name__], fn.__name__)
 
 
 def run(name: str) -> dict:

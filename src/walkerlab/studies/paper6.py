@@ -28,17 +28,14 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from .. import gait_control, gaits
 from ..analysis.orbits import find_periodic_orbit
-from ..control import discontinuity, inputs, simulation
 from ..control.discontinuity import FeedbackLaw, multiplier_distance, place_multipliers
 from ..control.simulation import measure_multipliers, returns_to_orbit, simulate_control
 from ..errors import ModelError
 from ..gait_control import foot_control_map, refined_control_map, switch_audit
 from ..gaits import load_gait, stride_map
-from ..hybrid import core
-from ..models import walker as walker_module
 from ..models.walker import walker_2d
+from ..results import stored_complex
 from ..sweep import grid, sweep
 from . import code_digest, paper1, run_study, study_main
 
@@ -68,8 +65,7 @@ MEASUREMENT = {"rel": 3e-7, "integrator": {"rtol": 1e-12, "atol": 1e-13}}
 def _branch_gait(branch: str):
     """The most unstable point of a paper-1 symmetric branch: (gamma, half-map state)."""
     rec = paper1.run("paper1-symmetric-branches")[branch]
-    m = np.asarray(rec["multipliers"])
-    radius = np.hypot(m[..., 0], m[..., 1]).max(axis=1)
+    radius = np.abs(stored_complex(rec["multipliers"])).max(axis=1)
     i = int(np.argmax(radius))
     return float(rec["parameter_values"][i]), np.asarray(rec["z"][i])
 
@@ -262,12 +258,10 @@ STUDIES = {
 
 
 def _inputs_digest(fn) -> str:
-    """Hash of what a study depends on besides its arguments: this module, the control and
-    gait-control modules, the walker models and stored gaits, the integrator core, and the
-    paper-1 slope branches the 2D gaits start from."""
-    return code_digest(sys.modules[__name__], discontinuity, inputs, simulation, gait_control,
-                       gaits, walker_module, *walker_module.SOURCE_FILES, core,
-                       *paper1.gait_files(),
+    """Hash of what a study depends on besides its arguments and the library
+    (:func:`~walkerlab.studies.library_digest`): this module, the stored gaits and the
+    paper-1 slope branches the 2D gaits start from, and the study's name."""
+    return code_digest(sys.modules[__name__], *paper1.gait_files(),
                        paper1._inputs_digest(paper1.symmetric_branches), fn.__name__)
 
 

@@ -42,16 +42,13 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from .. import gait_control, gaits
-from ..analysis import orbits
+from .. import gaits
 from ..analysis.orbits import find_periodic_orbit
-from ..control import discontinuity, inputs, simulation
 from ..control.discontinuity import place_multipliers
 from ..control.simulation import simulate_control
 from ..errors import ModelError
 from ..gait_control import refined_control_map
 from ..gaits import load_gait
-from ..hybrid import core
 from ..hybrid.integrate import integrate
 from ..models import muscles as muscles_module
 from ..models import musculoskeletal as msk_module
@@ -481,20 +478,12 @@ STUDIES = {
 
 
 def _inputs_digest(fn) -> str:
-    """Hash of the code a study runs besides its arguments: this module, the musculoskeletal
-    model, its muscles, its kernel template, the passive walkers' derivation and kernels, the
-    integrator core, the control and gait-control modules (and paper 6's settings) of the
-    controlled walker, and the stored gait it starts from."""
-    from pathlib import Path
-
+    """Hash of what a study depends on besides its arguments and the library
+    (:func:`~walkerlab.studies.library_digest`): this module, paper 6's settings of the
+    controlled walker, the stored gaits it starts from, and the study's name."""
     from ..gaits import DATA_DIR
-    from ..models import walker as walker_module
-    here = Path(msk_module.__file__).parent
-    return code_digest(sys.modules[__name__], msk_module, muscles_module, walker_module,
-                       *walker_module.SOURCE_FILES, core, orbits, discontinuity, inputs, simulation,
-                       gait_control, gaits, paper6, here / "musculoskeletal_kernels_template.py",
-                       DATA_DIR / "2d_symmetric.json", DATA_DIR / "extended2d_symmetric.json",
-                       fn.__name__)
+    return code_digest(sys.modules[__name__], paper6, DATA_DIR / "2d_symmetric.json",
+                       DATA_DIR / "extended2d_symmetric.json", fn.__name__)
 
 
 def run(name: str) -> dict:
