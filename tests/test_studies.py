@@ -2,6 +2,8 @@
 and data/cache holds nothing that no current study reads."""
 
 import importlib
+import subprocess
+import sys
 
 import pytest
 
@@ -77,3 +79,39 @@ def test_constants_of_follows_the_values_a_function_names(monkeypatch):
     assert '"LIMIT": "3"' in before and "TABLE" in before
     monkeypatch.setitem(globals(), "TABLE", {"a": (1, 3)})
     assert constants_of(_uses_constants) != before
+
+
+HOOK = {"f": len}
+
+
+def _uses_a_table_of_functions():
+    return HOOK["f"]
+
+
+def test_constants_of_refuses_a_constant_it_cannot_hash():
+    with pytest.raises(TypeError, match="HOOK used by _uses_a_table_of_functions"):
+        constants_of(_uses_a_table_of_functions)
+
+
+@pytest.mark.parametrize("module, name, upstream_module, upstream", [
+    ("paper1", "paper1-grazing-variants", "paper1", "paper1-soft-knee-grazing"),
+    ("paper1", "paper1-quasiperiodic", "paper1", "paper1-neimark-sacker-hip"),
+    ("paper2", "paper2-asymmetric-gait", "paper2", "paper2-asymmetric-normal-form"),
+    ("paper6", "paper6-gain-A", "paper1", "paper1-symmetric-branches"),
+    ("paper7", "paper7-unstable", "paper1", "paper1-symmetric-branches")])
+def test_a_study_key_follows_the_inputs_of_the_studies_it_loads(monkeypatch, module, name,
+                                                                 upstream_module, upstream):
+    mod = importlib.import_module(f"walkerlab.studies.{module}")
+    up = importlib.import_module(f"walkerlab.studies.{upstream_module}")
+    before = study_key(mod.STUDIES, mod._inputs_digest, name)
+    fn, inputs = up.STUDIES[upstream]
+    monkeypatch.setitem(up.STUDIES, upstream, (fn, dict(inputs, changed=1)))
+    assert study_key(mod.STUDIES, mod._inputs_digest, name) != before
+
+
+def test_the_library_digest_is_fixed_when_the_studies_are_imported():
+    code = ("import walkerlab.studies as s; i = s.library_digest.cache_info(); "
+            "print(i.currsize, i.hits)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["1", "0"]          # computed once at import, before any study asked

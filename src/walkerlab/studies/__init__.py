@@ -26,9 +26,9 @@ from typing import Callable, Iterable
 
 from ..results import CACHE_DIR, cache_path, cached, to_jsonable
 
-__all__ = ["MODULES", "NOT_NUMERICS", "code_digest", "constants_of", "library_digest",
-           "source_digest", "run_study", "study_key", "study_path", "stored_paths",
-           "stale_results", "compute_studies", "study_main"]
+__all__ = ["MODULES", "NOT_NUMERICS", "code_digest", "constants_of", "upstream_keys",
+           "library_digest", "source_digest", "run_study", "study_key", "study_path",
+           "stored_paths", "stale_results", "compute_studies", "study_main"]
 
 #: the chapters' study modules (``walkerlab.studies.<name>``)
 MODULES = ("paper1", "paper2", "paper3", "paper5", "paper6", "paper7")
@@ -55,16 +55,28 @@ def code_digest(*parts) -> str:
     return h.hexdigest()[:16]
 
 
+#: upper-case tables of the study modules that hold functions, not data (never in a digest
+#: as values: a study's dependence on other studies is :func:`upstream_keys`)
+_TABLES = ("STUDIES", "STUDY_HELPERS", "STUDY_UPSTREAM")
+
+
 def constants_of(*functions) -> str:
     """The values a function's source only names, as sorted JSON text: its default
     arguments and the plain-data module constants (upper-case globals whose values are
     numbers, strings, or tuples, lists and dicts of them) its code refers to, for digests
-    that hash single functions. Tables holding functions (``STUDIES``) are left out.
+    that hash single functions. The study tables (``STUDIES``, ``STUDY_HELPERS``,
+    ``STUDY_UPSTREAM``) are left out.
 
     Parameters
     ----------
     *functions : function
         Plain Python functions (their nested functions and comprehensions are included).
+
+    Raises
+    ------
+    TypeError
+        If a constant the code uses holds something other than plain data (its value could
+        not be part of a digest: list what it depends on in the study's digest instead).
     """
     found = {}
     for fn in functions:
@@ -76,21 +88,41 @@ def constants_of(*functions) -> str:
         values = {f"{fn.__qualname__}.defaults": fn.__defaults__,
                   f"{fn.__qualname__}.kwdefaults": fn.__kwdefaults__}
         values.update((name, fn.__globals__[name]) for name in names
-                      if name.isupper() and name in fn.__globals__)
+                      if name.isupper() and name in fn.__globals__ and name not in _TABLES)
         for name, value in values.items():
             try:
                 found[name] = json.dumps(to_jsonable(value), sort_keys=True)
-            except TypeError:
-                continue
+            except TypeError as exc:
+                raise TypeError(f"constant {name} used by {fn.__qualname__} is not plain data "
+                                f"({exc}); name what it depends on in the study's digest "
+                                "instead") from exc
     return json.dumps(found, sort_keys=True)
+
+
+def upstream_keys(module: str, *names: str) -> str:
+    """The full cache keys (:func:`study_key`) of studies ``names`` of chapter module
+    ``module``, as sorted JSON text, for the digest of a study that loads their results: a
+    change of their code, inputs, helpers or upstream studies then changes its key too.
+
+    Parameters
+    ----------
+    module : str
+        One of :data:`MODULES`.
+    *names : str
+        Study names of that module (keys of its ``STUDIES``).
+    """
+    mod = importlib.import_module(f"{__name__}.{module}")
+    keys = {name: study_key(mod.STUDIES, mod._inputs_digest, name) for name in names}
+    return json.dumps(to_jsonable(keys), sort_keys=True)
 
 
 @lru_cache(maxsize=1)
 def library_digest() -> str:
     """16 hex digits of SHA-256 over the library's numerical source (:func:`source_digest`
     of the installed package). It covers the walker derivation and kernel templates, the
-    integrators, the analysis, control and gait code. Computed once per process, so editing
-    the source while a study runs does not change the key its result is stored under."""
+    integrators, the analysis, control and gait code. Computed once per process, when
+    ``walkerlab.studies`` is imported, so editing the source afterwards (while a notebook
+    or a study runs) does not change the key its results are stored under."""
     return source_digest(Path(__file__).resolve().parents[1])
 
 
@@ -175,3 +207,6 @@ def study_main(studies: dict, run: Callable[[str], dict], description: str,
     parser.add_argument("names", nargs="*", help=f"studies (default all): {', '.join(studies)}")
     compute_studies(run, parser.parse_args(argv).names or list(studies))
     return 0
+
+
+library_digest()      # fixed at import (see its docstring)

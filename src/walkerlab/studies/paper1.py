@@ -22,7 +22,7 @@ from ..hybrid.integrate import integrate
 from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
 from ..reference_gaits import embed_2d_state
 from ..results import stored_complex
-from . import code_digest, compute_studies, constants_of, run_study, study_main
+from . import code_digest, compute_studies, constants_of, run_study, study_main, upstream_keys
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip",
@@ -723,9 +723,13 @@ STUDY_HELPERS = {"symmetric_branches": (_symmetric_start,),
                  "knee_scan": (_natural_steps, _limping_start, _symmetric_start),
                  "neimark_sacker_slope": (_natural_steps, _toe_line_gait),
                  "neimark_sacker_hip": (_natural_steps, _toe_line_gait),
-                 "quasiperiodic_gait": (_genuine_neimark_sacker, neimark_sacker_hip),
+                 "quasiperiodic_gait": (_genuine_neimark_sacker,),
                  "soft_knee_grazing": (_iterate_past,),
-                 "grazing_variants": (_iterate_past, _natural_steps, soft_knee_grazing)}
+                 "grazing_variants": (_iterate_past, _natural_steps)}
+
+#: the studies whose stored results a study loads (their full keys are part of its digest)
+STUDY_UPSTREAM = {"quasiperiodic_gait": ("paper1-neimark-sacker-hip",),
+                  "grazing_variants": ("paper1-soft-knee-grazing",)}
 
 #: name -> (function, default inputs) of every cached study of the chapter
 STUDIES = {
@@ -754,9 +758,12 @@ STUDIES = {
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments and the library
     (:func:`~walkerlab.studies.library_digest`): its own code and helpers with the
-    constants and defaults they use, and the stored reference gaits the studies start from."""
+    constants and defaults they use, the keys of the studies whose results it loads, and the
+    stored reference gaits the studies start from."""
     helpers = STUDY_HELPERS.get(fn.__name__, ())
+    upstream = STUDY_UPSTREAM.get(fn.__name__, ())
     return code_digest(fn, *helpers, constants_of(fn, *helpers),
+                       *([upstream_keys("paper1", *upstream)] if upstream else []),
                        *gait_files(STUDY_GAITS.get(fn.__name__, ())))
 
 

@@ -27,7 +27,7 @@ from ..foot_width import FootWidthMap
 from ..gaits import load_gait
 from ..models.walker import extended_2d_walker, walker_2d
 from ..reference_gaits import embed_2d_state
-from . import code_digest, compute_studies, constants_of, run_study, study_main
+from . import code_digest, compute_studies, constants_of, run_study, study_main, upstream_keys
 from .paper1 import _inputs_digest as _paper1_digest
 
 __all__ = ["EXPANSION", "WIDTHS", "gait_map", "lateral_multipliers", "lateral_jacobian",
@@ -224,13 +224,22 @@ STUDIES = {
 }
 
 
+#: the studies whose stored results a study loads (their full keys are part of its digest)
+STUDY_UPSTREAM = {"heading_steps": ("paper2-normal-form",),
+                  "asymmetric_drift": ("paper2-asymmetric-normal-form",),
+                  "asymmetric_gait": ("paper2-asymmetric-normal-form",)}
+
+
 def _inputs_digest(fn) -> str:
     """Paper 1's digest (the study's code and constants, the stored gaits) plus this module's
     helpers and the normal-form studies that the others start from, with the constants they
-    use (the library is in every study's key: :func:`~walkerlab.studies.library_digest`)."""
+    use, and the keys of the studies whose results it loads (the library is in every
+    study's key: :func:`~walkerlab.studies.library_digest`)."""
     helpers = (gait_map, lateral_multipliers, lateral_jacobian, _convergence, manifold,
                normal_form, asymmetric_manifold, asymmetric_normal_form)
-    return code_digest(_paper1_digest(fn), *helpers, constants_of(fn, *helpers))
+    upstream = STUDY_UPSTREAM.get(fn.__name__, ())
+    return code_digest(_paper1_digest(fn), *helpers, constants_of(fn, *helpers),
+                       *([upstream_keys("paper2", *upstream)] if upstream else []))
 
 
 def run(name: str) -> dict:

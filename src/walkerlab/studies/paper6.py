@@ -37,7 +37,7 @@ from ..gaits import load_gait, stride_map
 from ..models.walker import walker_2d
 from ..results import stored_complex
 from ..sweep import grid, sweep
-from . import code_digest, paper1, run_study, study_main
+from . import code_digest, paper1, run_study, study_main, upstream_keys
 
 __all__ = ["controlled_gait", "TARGETS", "KICKS", "LIMIT", "MEASUREMENT", "design",
            "measurement_map", "gain_study", "basin_slice", "STUDIES", "run"]
@@ -259,10 +259,10 @@ STUDIES = {
 
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments and the library
-    (:func:`~walkerlab.studies.library_digest`): this module, the stored gaits and the
-    paper-1 slope branches the 2D gaits start from, and the study's name."""
+    (:func:`~walkerlab.studies.library_digest`): this module, the stored gaits, the key of
+    the paper-1 slope branches the 2D gaits start from, and the study's name."""
     return code_digest(sys.modules[__name__], *paper1.gait_files(),
-                       paper1._inputs_digest(paper1.symmetric_branches), fn.__name__)
+                       upstream_keys("paper1", "paper1-symmetric-branches"), fn.__name__)
 
 
 def run(name: str) -> dict:

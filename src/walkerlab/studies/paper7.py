@@ -54,7 +54,7 @@ from ..models import muscles as muscles_module
 from ..models import musculoskeletal as msk_module
 from ..models.walker import walker_2d, walker_3d
 from ..sweep import grid, sweep
-from . import code_digest, paper6, run_study, study_main
+from . import code_digest, paper1, paper6, run_study, study_main, upstream_keys
 
 __all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passive_ranges", "muscles", "walker",
            "controller", "start_state", "strides_walked", "nominal_runs", "basin_slice",
@@ -479,11 +479,14 @@ STUDIES = {
 
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments and the library
-    (:func:`~walkerlab.studies.library_digest`): this module, paper 6's settings of the
-    controlled walker, the stored gaits it starts from, and the study's name."""
+    (:func:`~walkerlab.studies.library_digest`): this module, paper 6's settings and gaits
+    of the controlled walker (with the key of the paper-1 slope branches gait C comes from),
+    the stored gaits it starts from, and the study's name."""
     from ..gaits import DATA_DIR
-    return code_digest(sys.modules[__name__], paper6, DATA_DIR / "2d_symmetric.json",
-                       DATA_DIR / "extended2d_symmetric.json", fn.__name__)
+    return code_digest(sys.modules[__name__], paper6, *paper1.gait_files(),
+                       upstream_keys("paper1", "paper1-symmetric-branches"),
+                       DATA_DIR / "2d_symmetric.json", DATA_DIR / "extended2d_symmetric.json",
+                       fn.__name__)
 
 
 def run(name: str) -> dict:
