@@ -2,6 +2,7 @@
 and data/cache holds nothing that no current study reads."""
 
 import importlib
+import json
 import subprocess
 import sys
 
@@ -58,12 +59,11 @@ def test_the_library_digest_covers_every_numerics_file(tmp_path, rel, counts):
     assert (source_digest(root) != before) == counts
 
 
-def test_every_study_key_names_the_library_digest():
-    for module in MODULES:
-        mod = importlib.import_module(f"walkerlab.studies.{module}")
-        for name in mod.STUDIES:
-            key = study_key(mod.STUDIES, mod._inputs_digest, name)
-            assert key["_library"] == library_digest()
+@pytest.mark.parametrize("module, name", STUDIES, ids=[name for _, name in STUDIES])
+def test_every_stored_result_was_computed_by_the_current_library(module, name):
+    stored = json.loads(stored_paths(module)[name].read_text())
+    assert stored["_inputs"]["_library"] == library_digest(), (
+        f"{name} was stored by another version of the library's numerics")
 
 
 LIMIT = 3
