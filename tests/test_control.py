@@ -252,9 +252,8 @@ def test_pole_placement_on_random_pairs_is_exact_and_deterministic():
         C.place_multipliers(companion, [0.1 + 0.2j, 0.3])
     uncontrollable = C.ControlLinearisation(np.diag([2.0, 0.5]), np.array([1.0, 0.0]),
                                             np.zeros(2), np.zeros(2), 0.0, "u", ("a", "b"))
-    # multipliers are of complex dtype (analysis.multipliers_of): the fixed one may read (0.5+0j)
-    with pytest.raises(wl.ModelError,
-                       match=r"can move 1 of the 2 \(the others stay at \[\(?0\.5(\+0j\))?\]"):
+    # the fixed multiplier is printed as the real number it is, not as (0.5+0j)
+    with pytest.raises(wl.ModelError, match=r"can move 1 of the 2 \(the others stay at \[0\.5\]"):
         C.place_multipliers(uncontrollable, [0.1, 0.2])
     assert C.place_multipliers(uncontrollable, [0.1]).gain == pytest.approx([-1.9, 0.0])
 

@@ -63,6 +63,19 @@ def test_past_grazing_the_first_scuff_is_light_and_the_next_swing_scuffs_harder(
     assert len(tr.events.of("fall")) == 1
 
 
+def test_grazing_variants_move_tied_parameters_together():
+    defaults = {"foot_L0_z": -0.48, "foot_R0_z": -0.48, "c_hip": 2.0}
+    assert paper1._variant_values(dict(parameters=("foot_L0_z", "foot_R0_z"), shift=0.005),
+                                  defaults) == pytest.approx({"foot_L0_z": -0.475,
+                                                              "foot_R0_z": -0.475}, abs=1e-15)
+    assert paper1._variant_values(dict(parameters=("c_hip",), factor=4.0), defaults) == {
+        "c_hip": 8.0}
+    with pytest.raises(wl.ModelError, match="exactly one of 'factor' and 'shift'"):
+        paper1._variant_values(dict(parameters=("c_hip",), factor=4.0, shift=1.0), defaults)
+    with pytest.raises(wl.ModelError, match="got 1 values for a step"):
+        paper1._natural_steps(None, np.zeros(3), {}, ("foot_L0_z", "foot_R0_z"), [[0.1]])
+
+
 def test_a_stored_grazing_variant_grazes_and_its_strides_past_grazing_repeat():
     """One point of ``paper1-grazing-variants`` recomputed: the last gait of the first
     variant that grazes is a fixed point of its stride map, and its first iterates past
@@ -73,7 +86,7 @@ def test_a_stored_grazing_variant_grazes_and_its_strides_past_grazing_repeat():
     w = rec.walker()
     fmap = rec.map(w)
     z = np.asarray(row["branch"]["z"][-1])
-    fixed = {row["parameter"]: row["value"]}
+    fixed = row["values"]
     fm = stride_map(w, reference=fmap.full_state(z), p=dict(fixed, gamma=row["gamma"]))
     assert np.max(np.abs(fm(z) - z)) < 1e-8
     past = row["past"][0]
@@ -170,3 +183,49 @@ def test_the_neimark_sacker_points_and_the_invariant_curve_are_recomputed():
     for k in range(1, 4):
         z = half(z, p)
         assert np.max(np.abs(z - pts[k])) < 1e-9
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known bug, not fixed yet: a contact shallower than the integrator's event_tol (1e-10 m) "
+    "never ends. The liftoff guard becomes defined at the touchdown reset within event_tol of "
+    "zero, so by the arming rule (walkerlab.hybrid.core) it never arms, and the foot stays "
+    "in contact mode (held by the tangential anchor spring) after it has risen off the ground"))
+def test_a_scuff_shallower_than_the_event_tolerance_still_ends_in_a_liftoff():
+    """The soft-knee walker's grazing gait, one stride at slopes just past grazing: the
+    first slope offset at which the stride scuffs (located by bisection to 1e-10 rad) gives
+    a scuff a fraction of a nanometre deep, which must end in a liftoff like any other."""
+    from walkerlab.gait_measures import scuffs
+    sg = paper1.run("paper1-soft-knee-grazing")
+    rec = load_gait("2d_limping")
+    w = rec.walker()
+    fmap = rec.map(w)
+    z, gamma = np.asarray(sg["grazing"]["z"]), sg["grazing"]["gamma"]
+
+    def stride(offset):
+        p = {"gamma": gamma - offset}
+        try:
+            ev = fmap.evaluate(z, p=p)
+        except wl.WalkerlabError:
+            return None                        # the stride did not reach the section
+        return scuffs(w, ev.extra["trajectory"], p=p)
+
+    lo, hi = 0.0, 2e-6
+    assert stride(lo) == [] and stride(hi)                # no scuff at grazing, one past it
+    while hi - lo > 1e-10:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if stride(mid) != [] else (mid, hi)
+    first = stride(hi)
+    assert first is not None, "the stride with the shallowest scuff did not reach the section"
+    assert first[0]["t_liftoff"] - first[0]["t_touchdown"] < 1e-3
+
+
+def test_the_stride_map_correction_past_grazing_is_of_square_root_order():
+    """Nordmark's criterion assumes a square-root correction: measured on three offsets past
+    the soft-knee walker's grazing, the correction and the scuff's touchdown speed both grow
+    like the square root of the offset, so the correction is proportional to the speed."""
+    gc = paper1.grazing_correction(offsets=(1e-8, 1e-7, 1e-6))
+    assert not any(r["failed"] for r in gc["rows"])
+    assert abs(gc["exponent"] - 0.5) < 0.05 and abs(gc["speed_exponent"] - 0.5) < 0.02
+    assert np.ptp(gc["per_speed"]) < 0.05 * np.mean(gc["per_speed"])
+    with pytest.raises(wl.ModelError, match="does not hold the first scuff"):
+        paper1.grazing_correction(bracket=(1e-6, 2e-6))

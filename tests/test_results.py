@@ -46,9 +46,15 @@ def test_stored_complex_reads_back_what_to_jsonable_writes():
     np.testing.assert_array_equal(back, values)
 
 
-def test_stored_complex_refuses_plain_reals():
+@pytest.mark.parametrize("stored", [[0.9, 0.5, 0.1], [0.9, 0.5], [[0.9], [0.5]]])
+def test_stored_complex_refuses_plain_reals(stored):
+    # a flat pair is refused too: two real multipliers would otherwise read as one complex
     with pytest.raises(WalkerlabError, match=r"\[re, im\] pairs"):
-        stored_complex([0.9, 0.5, 0.1])
+        stored_complex(stored)
+
+
+def test_stored_complex_reads_a_single_number_as_a_list_of_one():
+    assert stored_complex([[0.5, -1.0]]).tolist() == [0.5 - 1j]
 
 
 def test_multipliers_are_complex_even_when_all_are_real():

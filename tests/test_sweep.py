@@ -32,6 +32,15 @@ def interrupting(r, x0):
     return r * x0
 
 
+def dying_worker(a, marker):
+    """Ends its worker process abruptly (as a segfault in compiled code would) at ``a = 5``
+    while the file ``marker`` exists."""
+    import os
+    if a == 5 and os.path.exists(marker):
+        os._exit(1)
+    return a ** 2
+
+
 def sometimes_failing(a):
     if a in (2, 5):
         raise ValueError(f"cannot evaluate at a={a}")
@@ -165,3 +174,58 @@ def test_a_model_runs_in_worker_processes():
     assert np.all(serial["impacts"] > 3)
     assert np.array_equal(serial["x"], par["x"])
     assert np.array_equal(serial["impacts"], par["impacts"])
+
+
+def test_a_dead_worker_loses_no_finished_chunk(tmp_path):
+    marker = tmp_path / "die"
+    marker.write_text("")
+    pts, kw = grid(a=list(range(6))), {"marker": str(marker)}
+    with pytest.raises(wl.SweepError, match=r"worker pool of sweep 'dying_worker' failed \(first "
+                       r"reported for points 5-5: BrokenProcessPool") as err:
+        sweep(dying_worker, pts, kwargs=kw, executor="processes", workers=1, chunk_size=1,
+              store=tmp_path / "store", progress=False)
+    part = err.value.result
+    assert part.failed[5] and "not run" in part.errors[-1]["error"] and part.computed == 5
+    finished = np.flatnonzero(~part.failed)
+    assert len(finished) == 5 and np.array_equal(part["value"][finished], finished ** 2)
+    marker.unlink()
+    again = sweep(dying_worker, pts, kwargs=kw, executor="processes", workers=1, chunk_size=1,
+                  store=tmp_path / "store", progress=False)
+    assert again.computed == 1 and np.array_equal(again["value"], np.arange(6) ** 2)
+
+
+class _FakeFuture:
+    """A finished, failed, cancelled or pending task, as the executors' futures report it."""
+
+    def __init__(self, rows=None, error=None, pending=False):
+        self.rows, self.error, self.pending, self.was_cancelled = rows, error, pending, False
+
+    def done(self):
+        return not self.pending
+
+    def cancelled(self):
+        return self.was_cancelled
+
+    def cancel(self):
+        self.was_cancelled = self.pending
+        return self.was_cancelled
+
+    def exception(self):
+        return self.error
+
+    def result(self):
+        return self.rows
+
+
+def test_after_a_lost_worker_every_finished_chunk_is_kept_once_and_the_rest_cancelled():
+    from concurrent.futures.process import BrokenProcessPool
+    from walkerlab.sweep import _is_worker_loss, _keep_finished
+    recorded, done = [], {0: (1.0, None)}
+    futures = {_FakeFuture([[0, 1.0, None]]): [0],             # recorded already
+               _FakeFuture([[1, 2.0, None]]): [1],             # finished meanwhile
+               _FakeFuture(error=BrokenProcessPool("died")): [2],
+               _FakeFuture(pending=True): [3]}
+    _keep_finished(futures, lambda rows: recorded.append(rows), done)
+    assert recorded == [[[1, 2.0, None]]]
+    assert [f.cancelled() for f in futures] == [False, False, False, True]
+    assert _is_worker_loss(BrokenProcessPool("died")) and not _is_worker_loss(ValueError())

@@ -53,7 +53,11 @@ def stored_complex(pairs) -> np.ndarray:
     Parameters
     ----------
     pairs : array_like
-        ``[re, im]`` pairs, shape ``(..., 2)`` (e.g. a stored list of multipliers).
+        ``[re, im]`` pairs, shape ``(..., n, 2)`` (e.g. a stored list of multipliers); a
+        single number is ``[[re, im]]``. A flat list is refused even when it has two
+        entries: ``[0.5, 0.9]`` is as likely two real numbers as one complex one. So a
+        single complex number stored by :func:`to_jsonable` (``[re, im]``) is read back
+        with ``stored_complex([pair])[0]``.
 
     Returns
     -------
@@ -62,12 +66,14 @@ def stored_complex(pairs) -> np.ndarray:
     Raises
     ------
     WalkerlabError
-        If the last axis is not of length 2 (e.g. real numbers stored as plain floats).
+        If the array has fewer than two axes or its last axis is not of length 2 (e.g. real
+        numbers stored as plain floats).
     """
     a = np.asarray(pairs, dtype=float)
-    if a.ndim == 0 or a.shape[-1] != 2:
-        raise WalkerlabError(f"expected [re, im] pairs (last axis of length 2), got shape "
-                             f"{a.shape}; real values are stored as plain numbers")
+    if a.ndim < 2 or a.shape[-1] != 2:
+        raise WalkerlabError(f"expected a list of [re, im] pairs (at least two axes, the last "
+                             f"of length 2), got shape {a.shape}; a single complex number is "
+                             "[[re, im]], and real values are stored as plain numbers")
     return a[..., 0] + 1j * a[..., 1]
 
 

@@ -23,6 +23,7 @@ them once rather than once per point.
 
 from __future__ import annotations
 
+import faulthandler
 import inspect
 import itertools
 import json
@@ -187,8 +188,10 @@ def _executor(executor, workers):
     if executor == "processes":
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor, as_completed
+        # faulthandler: a crash of compiled code in a worker prints its Python stack
         pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
-                                   mp_context=multiprocessing.get_context("spawn"))
+                                   mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=faulthandler.enable)
         return pool.submit, as_completed, lambda: pool.shutdown(cancel_futures=True)
     try:
         import distributed
@@ -313,10 +316,18 @@ def sweep(fn: Callable[..., Any], points, *, kwargs: Mapping | None = None,
     else:
         submit, as_completed, close = runner
         try:
-            futures = [submit(_run_chunk, payload, idx, [pts[i] for i in idx], kwargs)
-                       for idx in chunks]
+            futures = {submit(_run_chunk, payload, idx, [pts[i] for i in idx], kwargs): idx
+                       for idx in chunks}
             for fut in as_completed(futures):
-                record(fut.result())
+                try:
+                    rows = fut.result()
+                except Exception as exc:      # not a point's error: those are in the rows
+                    _keep_finished(futures, record, done)
+                    if not _is_worker_loss(exc):
+                        raise
+                    raise _worker_failure(exc, futures[fut], done, len(todo), pts, shape,
+                                          folder, name) from exc
+                record(rows)
         finally:
             close()
     result = _assemble(pts, done, shape, folder)
@@ -332,6 +343,41 @@ def sweep(fn: Callable[..., Any], points, *, kwargs: Mapping | None = None,
                          f"on_error='record' to get the others with these as NaN{where}",
                          result)
     return result
+
+
+def _keep_finished(futures: dict, record: Callable, done: dict) -> None:
+    """After a chunk's task failed: record (and store) every chunk that finished meanwhile
+    and has not been recorded, and cancel the rest, so that nothing computed is lost."""
+    for fut, idx in futures.items():
+        if idx[0] in done or not fut.done() or fut.cancelled():
+            fut.cancel()
+        elif fut.exception() is None:
+            record(fut.result())
+
+
+def _is_worker_loss(exc: BaseException) -> bool:
+    """Whether a chunk's task failed because its worker was lost (a crash in compiled code,
+    a killed process or dask worker) rather than by an error in the sweep's own code."""
+    from concurrent.futures import BrokenExecutor, CancelledError
+    return (isinstance(exc, (BrokenExecutor, CancelledError))
+            or type(exc).__name__ == "KilledWorker")       # distributed's, without importing it
+
+
+def _worker_failure(exc, idx, done, n_todo, pts, shape, folder, name) -> SweepError:
+    """The error for a sweep whose worker pool failed, first reported for chunk ``idx``
+    (a broken pool fails every pending chunk, so that one need not be the culprit), with
+    the finished points and the others marked as not run."""
+    partial = dict(done)
+    for i in range(len(pts)):
+        partial.setdefault(i, (None, "not run: a worker process of the sweep failed"))
+    where = (f"; they are stored in {folder}, so running the sweep again computes only the "
+             "rest" if folder else "; pass store=... to keep finished chunks for a rerun "
+             "(they are in this error's result)")
+    result = _assemble(pts, partial, shape, folder)
+    result.computed = n_todo - (len(pts) - len(done))
+    return SweepError(f"the worker pool of sweep {name!r} failed (first reported for points "
+                      f"{idx[0]}-{idx[-1]}: {type(exc).__name__}: {exc}); {len(done)} of "
+                      f"{len(pts)} points had finished{where}", result)
 
 
 def _assemble(pts, done, shape, folder) -> SweepResult:

@@ -461,8 +461,14 @@ def _place_all(A, b, targets, tol):
         fixed = multipliers_of(P.T @ A @ P)[0] if P.size else np.zeros(0)
         raise ModelError(f"{targets.size} target multipliers given, but the control can move "
                          f"{r} of the {A.shape[0]} (the others stay at "
-                         f"{np.round(fixed, 6).tolist()}); give {r} targets")
+                         f"{_readable(fixed)}); give {r} targets")
     return Q @ _ackermann(Q.T @ A @ Q, Q.T @ b, targets)
+
+
+def _readable(values) -> list:
+    """Multipliers for an error message, to 6 decimals: the real ones as real numbers."""
+    return [float(v.real) if v.imag == 0 else complex(v)
+            for v in np.round(np.asarray(values, dtype=complex), 6)]
 
 
 def _place_leading(A, b, targets, tol):
@@ -487,7 +493,7 @@ def _place_leading(A, b, targets, tol):
     lam, beta = T[:r, :r].T, W.T @ b
     if _controllable_basis(lam, beta, tol).shape[1] < r:
         raise ModelError(f"the control cannot move the leading multipliers "
-                         f"{np.round(np.linalg.eigvals(lam), 6).tolist()}: the input has no "
+                         f"{_readable(np.linalg.eigvals(lam))}: the input has no "
                          "component along their left eigenvectors; use another control")
     return W @ _ackermann(lam, beta, targets)
 

@@ -9,25 +9,32 @@ no current study can read (left by older code) are listed by :func:`stale_result
 deleted by ``python -m walkerlab.studies --prune``.
 
 A study's cache key (:func:`study_key`) holds its default inputs, its own digest and
-:func:`library_digest`, the hash of every numerical module of the library: a change anywhere
-in the models, integrators, analysis or control code recomputes every study, so a stored
-result is always the one the current code gives (bit for bit)."""
+:func:`library_digest`, the hash of every numerical module of the library and of the versions
+of Python and the numerical packages: a change of code anywhere in the models, integrators,
+analysis or control code recomputes every study, so a stored result is always the one the
+current code gives (bit for bit). Docstrings and comments are not part of any digest
+(:func:`normalised_code`), so documentation can be edited without a recompute."""
 
 from __future__ import annotations
 
 import argparse
+import ast
 import hashlib
 import importlib
 import inspect
 import json
+import platform
+import textwrap
+from importlib.metadata import PackageNotFoundError, version
 from functools import lru_cache
 from pathlib import Path
 from typing import Callable, Iterable
 
 from ..results import CACHE_DIR, cache_path, cached, to_jsonable
 
-__all__ = ["MODULES", "NOT_NUMERICS", "code_digest", "constants_of", "upstream_keys",
-           "library_digest", "source_digest", "run_study", "study_key", "study_path",
+__all__ = ["MODULES", "NOT_NUMERICS", "DATA_SUFFIXES", "TEXT_SUFFIXES", "DEPENDENCIES", "code_digest", "normalised_code",
+           "constants_of", "upstream_keys", "library_digest", "dependency_versions",
+           "source_digest", "run_study", "study_key", "study_path",
            "stored_paths", "stale_results", "compute_studies", "study_main"]
 
 #: the chapters' study modules (``walkerlab.studies.<name>``)
@@ -36,23 +43,70 @@ MODULES = ("paper1", "paper2", "paper3", "paper5", "paper6", "paper7")
 #: modules of the library (paths relative to the package) that no computed number depends
 #: on: plotting, the claim records, the conformance checks, progress lines and folder names.
 #: Every other source file of the package outside ``studies/`` is in :func:`library_digest`.
-NOT_NUMERICS = ("viz.py", "claims.py", "conformance.py", "progress.py", "paths.py")
+NOT_NUMERICS = ("viz.py", "claims.py", "conformance.py", "progress.py", "paths.py",
+                "claims_catalogue.json")
+
+#: the kinds of package data file :func:`source_digest` hashes besides ``*.py`` (any other
+#: file in the package folder, e.g. an editor's backup, is not part of the library)
+DATA_SUFFIXES = (".json", ".csv", ".tsv", ".txt", ".npy", ".npz")
+
+#: data files whose line endings are normalised before hashing
+TEXT_SUFFIXES = (".py", ".json", ".csv", ".tsv", ".txt")
+
+#: the packages whose versions are part of :func:`library_digest`: results are bit-identical
+#: only for the same interpreter, linear algebra, symbolic derivation and compiler
+DEPENDENCIES = ("numpy", "scipy", "sympy", "numba", "llvmlite")
 
 
 def code_digest(*parts) -> str:
     """16 hex digits of SHA-256 over ``parts`` in order: a module, class or function gives
-    its source code, a :class:`~pathlib.Path` its bytes, a string its text. A study's
+    its code (:func:`normalised_code`: docstrings, comments and layout do not count), a
+    :class:`~pathlib.Path` its bytes (line endings of text normalised), a string its text. A study's
     digest lists what its result depends on besides its arguments, so that a change to any
     of them recomputes it."""
     h = hashlib.sha256()
     for part in parts:
         if isinstance(part, Path):
-            h.update(part.read_bytes())
+            h.update(_file_bytes(part))
         elif isinstance(part, str):
             h.update(part.encode())
         else:
-            h.update(inspect.getsource(part).encode())
+            h.update(normalised_code(inspect.getsource(part)).encode())
+        h.update(b"\0")
     return h.hexdigest()[:16]
+
+
+def normalised_code(source: str) -> str:
+    """Python source reduced to what it computes: the dump of its syntax tree with every
+    docstring (the leading string of a module, class or function body) removed. Comments,
+    blank lines, line breaks and indentation of the whole text do not appear in it, so
+    editing documentation does not change a digest, while any change of code does. Code
+    that reads its own ``__doc__`` would escape the digest (no numerical code does).
+
+    Raises
+    ------
+    SyntaxError
+        If ``source`` is not a complete Python text (an indented one, such as a method's
+        source, is parsed inside a block).
+    """
+    try:
+        tree = ast.parse(textwrap.dedent(source))
+    except IndentationError:          # a flush-left line (a multi-line string) in a method
+        tree = ast.parse("if True:\n" + source)
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if (body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                    and isinstance(body[0].value.value, str)):
+                node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree)
+
+
+def _file_bytes(path: Path) -> bytes:
+    """A data file's bytes; for a text file (:data:`TEXT_SUFFIXES`) with Windows line
+    endings made Unix ones, so that a checkout that converts them hashes the same."""
+    data = path.read_bytes()
+    return data.replace(b"\r\n", b"\n") if path.suffix in TEXT_SUFFIXES else data
 
 
 #: upper-case tables of the study modules that hold functions, not data (never in a digest
@@ -118,24 +172,60 @@ def upstream_keys(module: str, *names: str) -> str:
 
 @lru_cache(maxsize=1)
 def library_digest() -> str:
-    """16 hex digits of SHA-256 over the library's numerical source (:func:`source_digest`
-    of the installed package). It covers the walker derivation and kernel templates, the
-    integrators, the analysis, control and gait code. Computed once per process, when
-    ``walkerlab.studies`` is imported, so editing the source afterwards (while a notebook
-    or a study runs) does not change the key its results are stored under."""
-    return source_digest(Path(__file__).resolve().parents[1])
+    """16 hex digits of SHA-256 over the library's numerical code (:func:`source_digest` of
+    the installed package) and the versions of Python and of :data:`DEPENDENCIES`
+    (:func:`dependency_versions`). It covers the walker derivation and kernel templates, the
+    integrators, the analysis, control and gait code; docstrings and comments do not count.
+    Computed once per process, when ``walkerlab.studies`` is imported, so editing the source
+    afterwards (while a notebook or a study runs) does not change the key its results are
+    stored under."""
+    versions = json.dumps(dependency_versions(), sort_keys=True)
+    return code_digest(source_digest(Path(__file__).resolve().parents[1]), versions)
+
+
+def dependency_versions() -> dict:
+    """Versions of the interpreter (implementation and version) and of each package of
+    :data:`DEPENDENCIES` (``None`` if it is not installed)."""
+    found = {"python": f"{platform.python_implementation()} {platform.python_version()}"}
+    for name in DEPENDENCIES:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            found[name] = None
+    return found
 
 
 def source_digest(root: str | Path) -> str:
-    """16 hex digits of SHA-256 over every ``*.py`` file under the package folder ``root``
-    (with its relative path, in sorted order) outside ``studies/`` and :data:`NOT_NUMERICS`."""
+    """16 hex digits of SHA-256 over the files of the package folder ``root`` outside
+    ``studies/`` and :data:`NOT_NUMERICS`, with their relative paths, in sorted order: a
+    ``*.py`` file by its :func:`normalised_code` (so editing a docstring or a comment does
+    not change the digest), a package data file (:data:`DATA_SUFFIXES`) by its bytes (line
+    endings of text normalised). Hidden files and folders, ``__pycache__``, other kinds of
+    file and broken symbolic links are skipped.
+
+    Raises
+    ------
+    SyntaxError
+        If a ``*.py`` file of the package does not parse (the message names it: fix it, or
+        move it out of the package folder).
+    """
     root = Path(root)
     h = hashlib.sha256()
-    for f in sorted(root.rglob("*.py")):
+    for f in sorted(root.rglob("*")):
         rel = f.relative_to(root)
-        if rel.parts[0] == "studies" or rel.as_posix() in NOT_NUMERICS:
+        if (not f.is_file() or rel.parts[0] == "studies" or rel.as_posix() in NOT_NUMERICS
+                or any(part.startswith(".") or part == "__pycache__" for part in rel.parts)
+                or f.suffix not in (".py",) + DATA_SUFFIXES):
             continue
-        h.update(rel.as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+        if f.suffix == ".py":
+            try:
+                body = normalised_code(f.read_text("utf-8")).encode()
+            except SyntaxError as exc:
+                raise SyntaxError(f"{f} does not parse ({exc}); the library digest hashes "
+                                  "every module of the package: fix it or move it out") from exc
+        else:
+            body = _file_bytes(f)
+        h.update(rel.as_posix().encode() + b"\0" + body + b"\0")
     return h.hexdigest()[:16]
 
 

@@ -15,8 +15,8 @@ import numpy as np
 from ..analysis.continuation import (continuation, is_genuine_neimark_sacker, iterated_map,
                                      neimark_sacker_angle, switch_branch)
 from ..analysis.orbits import find_periodic_orbit, multipliers_of
-from ..errors import ContinuationError, WalkerlabError
-from ..gait_measures import swing_clearance
+from ..errors import ContinuationError, ModelError, WalkerlabError
+from ..gait_measures import scuffs, swing_clearance
 from ..gaits import load_gait, stride_map
 from ..hybrid.integrate import integrate
 from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
@@ -28,7 +28,7 @@ __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxatio
            "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip",
            "quasiperiodic_gait", "hip_track", "gait_classification", "soft_knee_grazing",
            "grazing_variants", "GRAZING_VARIANTS", "symmetry_breaking", "period_doubling",
-           "knee_scan", "STUDIES", "compute_all"]
+           "knee_scan", "grazing_correction", "STUDIES", "compute_all"]
 
 #: the stored reference gaits (``data/gaits``) the studies start from
 GAITS = ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line")
@@ -341,32 +341,57 @@ def _iterate_past(walker, fmap, z, p: dict, strides: int) -> dict:
     return dict(gamma=p["gamma"], strides=len(iterates) - 1, error=error, z=np.array(iterates))
 
 
-#: the soft-knee walker's parameters changed by :func:`grazing_variants`: (name, factor)
-GRAZING_VARIANTS = (("c_ground_t", 0.2), ("k_ground_t", 0.2), ("c_ground", 0.5),
-                    ("k_ground", 0.3), ("c_knee", 0.5), ("c_knee_rebound", 0.25),
-                    ("c_hip", 4.0), ("k_knee", 1.25))
+#: the soft-knee walker's changes tried by :func:`grazing_variants`: each names the
+#: parameters it changes (tied together: a toe-point move acts on both feet, so the walker
+#: stays mirror-symmetric) and either a ``factor`` they are scaled by or a ``shift`` (m)
+#: added to them. Toe points are in the shank frame: +x forward, +z up (a shorter leg).
+GRAZING_VARIANTS = (dict(parameters=("c_ground_t",), factor=0.2),
+                    dict(parameters=("k_ground_t",), factor=0.2),
+                    dict(parameters=("c_ground",), factor=0.5),
+                    dict(parameters=("k_ground",), factor=0.3),
+                    dict(parameters=("c_knee",), factor=0.5),
+                    dict(parameters=("c_knee_rebound",), factor=0.25),
+                    dict(parameters=("c_hip",), factor=4.0),
+                    dict(parameters=("k_knee",), factor=1.25),
+                    dict(parameters=("I_torso_y",), factor=0.5),
+                    dict(parameters=("foot_L0_z", "foot_R0_z"), shift=0.005),
+                    dict(parameters=("foot_L0_z", "foot_R0_z"), shift=0.01),
+                    dict(parameters=("foot_L0_z", "foot_R0_z"), shift=-0.005),
+                    dict(parameters=("foot_L0_x", "foot_R0_x"), shift=0.005),
+                    dict(parameters=("foot_L0_x", "foot_R0_x"), shift=-0.005))
+
+
+def _variant_values(variant: dict, defaults: dict) -> dict:
+    """The new values of the parameters a :data:`GRAZING_VARIANTS` entry changes."""
+    if ("factor" in variant) == ("shift" in variant):
+        raise ModelError(f"a grazing variant needs exactly one of 'factor' and 'shift': {variant}")
+    if "factor" in variant:
+        return {n: defaults[n] * variant["factor"] for n in variant["parameters"]}
+    return {n: defaults[n] + variant["shift"] for n in variant["parameters"]}
 
 
 def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int = 60,
                      max_points: int = 14) -> dict:
     """Does a nearby walker keep walking past grazing? The soft-knee walker of
-    ``paper1-soft-knee-grazing`` falls within a few strides past its grazing gait. Here one
-    reconstructed parameter at a time is scaled by a factor (``variants``: the ground's
-    tangential and normal springs and dampers, the knee stop's dampers, the hip damper, the
-    knee stop's stiffness): the stable symmetric gait of that branch at γ ≈ 0.0375 is carried
-    to the new value by natural steps, continued down in slope until the continuation stalls
-    (at grazing, or where the gait is lost), and, if that last gait is stable and grazes
-    (swing-foot clearance within 10 µm of zero: the stalled continuation ends a fraction of a
-    nanometre either side), the stride map is iterated from it at slopes ``past`` below it,
-    for up to ``strides`` strides.
+    ``paper1-soft-knee-grazing`` falls within a few strides past its grazing gait. Here the
+    walker is changed one way at a time (``variants``, :data:`GRAZING_VARIANTS`: the
+    ground's tangential and normal springs and dampers, the knee stop's dampers, the hip
+    damper, the knee stop's stiffness and the torso's pitch inertia scaled; both toe points
+    moved up, down, forward or back): the stable symmetric gait of that branch at
+    γ ≈ 0.0375 is carried to the new walker by natural steps (all changed parameters moved
+    together along a line), continued down in slope until the continuation stalls (at
+    grazing, or where the gait is lost), and, if that last gait is stable and grazes
+    (swing-foot clearance within 10 µm of zero: the stalled continuation ends a fraction of
+    a nanometre either side), the stride map is iterated from it at slopes ``past`` below
+    it, for up to ``strides`` strides.
 
     Returns
     -------
     dict
-        ``start_gamma``; ``rows``: per variant ``parameter``, ``factor``, ``value``, and either
-        ``failed`` (the message) or ``branch`` (record), ``gamma`` and ``clearance`` (m) of
-        the last gait, ``stable``, ``grazes`` and ``past`` (as in ``paper1-soft-knee-grazing``;
-        empty unless it grazes).
+        ``start_gamma``; ``rows``: per variant ``parameters``, ``factor`` or ``shift``,
+        ``values`` (the new values), and either ``failed`` (the message) or ``branch``
+        (record), ``gamma`` and ``clearance`` (m) of the last gait, ``stable``, ``grazes``
+        and ``past`` (as in ``paper1-soft-knee-grazing``; empty unless it grazes).
     """
     sg = run("paper1-soft-knee-grazing")
     rec = load_gait("2d_limping")
@@ -375,23 +400,24 @@ def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int 
     gammas = np.asarray(sg["branch"]["parameter_values"])
     k = int(np.argmax(gammas < 0.038))          # past the pitchfork: the symmetric gait
     z0, g0 = np.asarray(sg["branch"]["z"][k]), float(gammas[k])
-    defaults = walker.parameter_vector()
+    defaults = dict(zip(walker.parameter_names, walker.parameter_vector().tolist()))
     rows = []
-    for name, factor in variants:
-        v0 = float(defaults[walker.parameter_index(name)])
-        row = dict(parameter=name, factor=factor, value=v0 * factor)
+    for variant in variants:
+        names = tuple(variant["parameters"])
+        fixed = _variant_values(variant, defaults)
+        row = dict(variant, parameters=names, values=fixed)
+        label = _variant_label(variant)
         try:
-            values = v0 * (1 + (factor - 1) * np.linspace(0.2, 1.0, 5))
-            start = _natural_steps(fmap, z0, {"gamma": g0}, name, values)[-1]
-            fixed = {name: v0 * factor}
+            steps = [[defaults[n] + f * (fixed[n] - defaults[n]) for n in names]
+                     for f in (0.2, 0.4, 0.6, 0.8)] + [[fixed[n] for n in names]]
+            start = _natural_steps(fmap, z0, {"gamma": g0}, names, steps)[-1]
             branch = continuation(fmap, start, "gamma", direction=-1,     # at start.p
                                   max_points=max_points, bounds=(0.02, g0 + 1e-3),
                                   **BRANCH_OPTIONS)
         except WalkerlabError as exc:
             row["failed"] = str(exc)
             rows.append(row)
-            print(f"grazing variant {name} x{factor}: no gait ({exc})", file=sys.stderr,
-                  flush=True)
+            print(f"grazing variant {label}: no gait ({exc})", file=sys.stderr, flush=True)
             continue
         record = branch.to_record().as_dict()
         z, g = np.asarray(record["z"][-1]), float(record["parameter_values"][-1])
@@ -405,11 +431,18 @@ def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int 
         row.update(branch=record, gamma=g, clearance=clearance, stable=stable, grazes=grazes,
                    past=runs)
         rows.append(row)
-        print(f"grazing variant {name} x{factor}: last gait at gamma {g:.6f}, clearance "
+        print(f"grazing variant {label}: last gait at gamma {g:.6f}, clearance "
               f"{clearance:.1e} m, stable {stable}; past grazing: "
               + (", ".join(f"{r['strides']} strides" + (" (fell)" if r["error"] else "")
                            for r in runs) or "not iterated"), file=sys.stderr, flush=True)
     return dict(start_gamma=g0, rows=rows)
+
+
+def _variant_label(variant: dict) -> str:
+    """``c_hip x4`` or ``foot_L0_z, foot_R0_z +0.005 m``: a variant in a progress line."""
+    names = ", ".join(variant["parameters"])
+    return (f"{names} x{variant['factor']:g}" if "factor" in variant
+            else f"{names} {variant['shift']:+g} m")
 
 
 def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float = 0.03,
@@ -535,14 +568,25 @@ def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float 
                 limping=stored(full, limping), perturbed=perturbed)
 
 
-def _natural_steps(fmap, z, fixed: dict, name: str, values) -> list:
+def _natural_steps(fmap, z, fixed: dict, name, values) -> list:
     """Fixed points of ``fmap`` at successive values of parameter ``name`` (the other
-    parameters ``fixed``), each Newton solve started from the secant through the last two."""
+    parameters ``fixed``), each Newton solve started from the secant through the last two.
+    ``name`` may be a tuple of names, each of ``values`` then a sequence of their values
+    (parameters moved together; the secant is scaled by the projection of the step on the
+    last one)."""
+    names = (name,) if isinstance(name, str) else tuple(name)
     orbits, zs, vs = [], [np.asarray(z, dtype=float)], []
     for v in values:
-        guess = (zs[-1] + (zs[-1] - zs[-2]) * (v - vs[-1]) / (vs[-1] - vs[-2])
-                 if len(zs) > 2 else zs[-1])
-        orbit = find_periodic_orbit(fmap, guess, p=dict(fixed, **{name: v}))
+        v = np.asarray(v, dtype=float).reshape(-1)
+        if v.size != len(names):
+            raise ModelError(f"natural steps in {names}: got {v.size} values for a step")
+        if len(zs) > 2:
+            step, last = v - vs[-1], vs[-1] - vs[-2]
+            guess = (zs[-1] + (zs[-1] - zs[-2]) * step[0] / last[0] if len(names) == 1
+                     else zs[-1] + (zs[-1] - zs[-2]) * (step @ last / (last @ last)))
+        else:
+            guess = zs[-1]
+        orbit = find_periodic_orbit(fmap, guess, p=dict(fixed, **dict(zip(names, v.tolist()))))
         orbits.append(orbit)
         zs.append(orbit.z)
         vs.append(v)
@@ -716,6 +760,90 @@ def knee_scan(knees=(800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0),
     return dict(rows=rows)
 
 
+def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 2e-6),
+                       tol: float = 1e-13, spacing: float = 2e-8) -> dict:
+    """The order of the stride map's correction past grazing, measured on the soft-knee
+    walker's grazing gait of ``paper1-soft-knee-grazing`` (the thesis' Nordmark criterion
+    assumes a square-root correction, as for an impact).
+
+    One stride from the grazing gait's point ``z`` on the section is taken at slopes
+    ``γ_g - ε``. The first offset ``ε_g`` at which the stride scuffs is located by bisection
+    in ``bracket`` to ``tol`` (a stride that does not reach the section counts as scuffing).
+    The smooth map is extrapolated past ``ε_g`` by the quadratic through the strides at
+    ``ε_g``, ``ε_g - spacing`` and ``ε_g - 2 spacing`` (all without a scuff); at each of
+    ``ε_g + d`` (``d`` in ``offsets``) the correction is the scuffing stride's image minus
+    that extrapolation, without the swinging left foot's ground anchor (a coordinate reset
+    at its next touchdown, so it does not act on the motion). Its size is fitted against
+    ``d`` and against the scuff's touchdown speed (which grows like the square root of the
+    depth the foot would reach without the ground) on log-log axes.
+
+    Returns
+    -------
+    dict
+        ``gamma_grazing``, ``offset_grazing`` (``ε_g``, rad), ``bisection_failures`` (the
+        offsets past ``ε_g`` of the bisection's strides that did not reach the section),
+        ``offsets`` (``d``), and per
+        offset ``correction`` (norm), ``correction_vector``, ``speed`` (m/s) and
+        ``into_swing`` (s) of the scuff, ``failed`` (the stride did not reach the section);
+        ``exponent`` (slope of log correction against log ``d``), ``speed_exponent``
+        (slope of log speed against log ``d``), ``per_speed`` (correction / speed, per
+        offset), ``coordinates`` (those of the correction vector).
+    """
+    sg = run("paper1-soft-knee-grazing")
+    rec = load_gait("2d_limping")
+    walker = rec.walker()
+    fmap = rec.map(walker)
+    z, gamma = np.asarray(sg["grazing"]["z"]), float(sg["grazing"]["gamma"])
+    names = fmap.coordinate_names
+    keep = np.array([n != "a_L0_x" for n in names])
+
+    def stride(offset):
+        p = {"gamma": gamma - offset}
+        try:
+            ev = fmap.evaluate(z, p=p)
+        except WalkerlabError:
+            return None, None
+        return ev.image, scuffs(walker, ev.extra["trajectory"], p=p)
+
+    lo, hi = bracket
+    if stride(lo)[1] != [] or stride(hi)[1] == []:
+        raise ModelError(f"the bracket {bracket} of slope offsets does not hold the "
+                               "first scuff: widen it")
+    failures = []
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        image, sc = stride(mid)
+        if image is None:
+            failures.append(mid)
+        lo, hi = (lo, mid) if sc != [] else (mid, hi)
+    smooth = [stride(lo - k * spacing)[0] for k in range(3)]
+    rows = []
+    for d in offsets:
+        image, sc = stride(hi + d)
+        if image is None or not sc:
+            rows.append(dict(offset=d, failed=True))
+            continue
+        s = (hi + d - lo) / spacing           # the quadratic through lo, lo - D, lo - 2 D
+        extrapolated = (smooth[0] * (1 + s) * (2 + s) / 2 - smooth[1] * s * (2 + s)
+                        + smooth[2] * s * (1 + s) / 2)
+        c = (image - extrapolated)[keep]
+        rows.append(dict(offset=d, failed=False, correction=float(np.linalg.norm(c)),
+                         correction_vector=c, speed=sc[0]["speed"],
+                         into_swing=sc[0]["into_swing"]))
+    ok = [r for r in rows if not r["failed"]]
+    if len(ok) < 2:
+        raise ModelError(f"only {len(ok)} of the offsets {list(offsets)} gave a scuffing "
+                               "stride: choose larger offsets")
+    logd = np.log([r["offset"] for r in ok])
+    return dict(gamma_grazing=gamma, offset_grazing=hi,
+                bisection_failures=[f - hi for f in failures],
+                offsets=list(offsets), rows=rows,
+                exponent=float(np.polyfit(logd, np.log([r["correction"] for r in ok]), 1)[0]),
+                speed_exponent=float(np.polyfit(logd, np.log([r["speed"] for r in ok]), 1)[0]),
+                per_speed=[r["correction"] / r["speed"] for r in ok],
+                coordinates=[n for n in names if n != "a_L0_x"])
+
+
 #: the module's helper functions a study calls (their code is part of its digest)
 STUDY_HELPERS = {"symmetric_branches": (_symmetric_start,),
                  "limping_branch": (_symmetric_start,),
@@ -725,7 +853,8 @@ STUDY_HELPERS = {"symmetric_branches": (_symmetric_start,),
                  "neimark_sacker_hip": (_natural_steps, _toe_line_gait),
                  "quasiperiodic_gait": (_genuine_neimark_sacker,),
                  "soft_knee_grazing": (_iterate_past,),
-                 "grazing_variants": (_iterate_past, _natural_steps)}
+                 "grazing_variants": (_iterate_past, _natural_steps, _variant_values,
+                                      _variant_label)}
 
 #: the studies whose stored results a study loads (their full keys are part of its digest)
 STUDY_UPSTREAM = {"quasiperiodic_gait": ("paper1-neimark-sacker-hip",),

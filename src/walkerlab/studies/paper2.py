@@ -232,13 +232,13 @@ STUDY_UPSTREAM = {"heading_steps": ("paper2-normal-form",),
 
 def _inputs_digest(fn) -> str:
     """Paper 1's digest (the study's code and constants, the stored gaits) plus this module's
-    helpers and the normal-form studies that the others start from, with the constants they
-    use, and the keys of the studies whose results it loads (the library is in every
+    helpers and the normal-form studies that the others start from, with the constants the
+    helpers use, and the keys of the studies whose results it loads (the library is in every
     study's key: :func:`~walkerlab.studies.library_digest`)."""
     helpers = (gait_map, lateral_multipliers, lateral_jacobian, _convergence, manifold,
                normal_form, asymmetric_manifold, asymmetric_normal_form)
     upstream = STUDY_UPSTREAM.get(fn.__name__, ())
-    return code_digest(_paper1_digest(fn), *helpers, constants_of(fn, *helpers),
+    return code_digest(_paper1_digest(fn), *helpers, constants_of(*helpers),
                        *([upstream_keys("paper2", *upstream)] if upstream else []))
 
 
