@@ -227,5 +227,7 @@ def test_the_stride_map_correction_past_grazing_is_of_square_root_order():
     assert not any(r["failed"] for r in gc["rows"])
     assert abs(gc["exponent"] - 0.5) < 0.05 and abs(gc["speed_exponent"] - 0.5) < 0.02
     assert np.ptp(gc["per_speed"]) < 0.05 * np.mean(gc["per_speed"])
+    # the escaping sign: a scuff makes the next stride's scuff harder than the smooth map would
+    assert all(r["next_speed"] > 2 * r["next_speed_smooth"] > 0 for r in gc["rows"])
     with pytest.raises(wl.ModelError, match="does not hold the first scuff"):
         paper1.grazing_correction(bracket=(1e-6, 2e-6))

@@ -775,7 +775,10 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
     that extrapolation, without the swinging left foot's ground anchor (a coordinate reset
     at its next touchdown, so it does not act on the motion). Its size is fitted against
     ``d`` and against the scuff's touchdown speed (which grows like the square root of the
-    depth the foot would reach without the ground) on log-log axes.
+    depth the foot would reach without the ground) on log-log axes. Its sign is read from
+    the next stride: the touchdown speed of that stride's first scuff, started from the
+    scuffed image and from the extrapolation (harder from the scuffed image: the correction
+    drives the motion into the scuffing region).
 
     Returns
     -------
@@ -784,7 +787,10 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
         offsets past ``ε_g`` of the bisection's strides that did not reach the section),
         ``offsets`` (``d``), and per
         offset ``correction`` (norm), ``correction_vector``, ``speed`` (m/s) and
-        ``into_swing`` (s) of the scuff, ``failed`` (the stride did not reach the section);
+        ``into_swing`` (s) of the scuff, ``next_speed`` and ``next_speed_smooth`` (m/s: the
+        next stride's first scuff from the scuffed image and from the extrapolation; 0 if
+        it does not scuff, NaN if it does not reach the section), ``failed`` (the stride
+        did not reach the section);
         ``exponent`` (slope of log correction against log ``d``), ``speed_exponent``
         (slope of log speed against log ``d``), ``per_speed`` (correction / speed, per
         offset), ``coordinates`` (those of the correction vector).
@@ -827,9 +833,12 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
         extrapolated = (smooth[0] * (1 + s) * (2 + s) / 2 - smooth[1] * s * (2 + s)
                         + smooth[2] * s * (1 + s) / 2)
         c = (image - extrapolated)[keep]
+        nxt = [_next_scuff_speed(fmap, walker, x, {"gamma": gamma - hi - d})
+               for x in (image, extrapolated)]
         rows.append(dict(offset=d, failed=False, correction=float(np.linalg.norm(c)),
                          correction_vector=c, speed=sc[0]["speed"],
-                         into_swing=sc[0]["into_swing"]))
+                         into_swing=sc[0]["into_swing"], next_speed=nxt[0],
+                         next_speed_smooth=nxt[1]))
     ok = [r for r in rows if not r["failed"]]
     if len(ok) < 2:
         raise ModelError(f"only {len(ok)} of the offsets {list(offsets)} gave a scuffing "
@@ -842,6 +851,17 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
                 speed_exponent=float(np.polyfit(logd, np.log([r["speed"] for r in ok]), 1)[0]),
                 per_speed=[r["correction"] / r["speed"] for r in ok],
                 coordinates=[n for n in names if n != "a_L0_x"])
+
+
+def _next_scuff_speed(fmap, walker, z, p) -> float:
+    """Touchdown speed (m/s) of the first scuff of one stride of ``fmap`` from ``z`` at
+    parameters ``p``: 0 if it does not scuff, NaN if it does not reach the section."""
+    try:
+        ev = fmap.evaluate(z, p=p)
+    except WalkerlabError:
+        return float("nan")
+    found = scuffs(walker, ev.extra["trajectory"], p=p)
+    return float(found[0]["speed"]) if found else 0.0
 
 
 #: the module's helper functions a study calls (their code is part of its digest)
