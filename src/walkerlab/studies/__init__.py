@@ -32,8 +32,9 @@ from typing import Callable, Iterable
 
 from ..results import CACHE_DIR, cache_path, cached, to_jsonable
 
-__all__ = ["MODULES", "NOT_NUMERICS", "DATA_SUFFIXES", "TEXT_SUFFIXES", "DEPENDENCIES", "code_digest", "normalised_code",
-           "constants_of", "upstream_keys", "library_digest", "dependency_versions",
+__all__ = ["MODULES", "NOT_NUMERICS", "DATA_SUFFIXES", "TEXT_SUFFIXES", "DEPENDENCIES",
+           "code_digest", "normalised_code", "constants_of", "upstream_keys", "library_digest",
+           "dependency_versions",
            "source_digest", "run_study", "study_key", "study_path",
            "stored_paths", "stale_results", "compute_studies", "study_main"]
 

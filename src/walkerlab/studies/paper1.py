@@ -800,21 +800,16 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
     walker = rec.walker()
     fmap = rec.map(walker)
     z, gamma = np.asarray(sg["grazing"]["z"]), float(sg["grazing"]["gamma"])
-    names = fmap.coordinate_names
-    keep = np.array([n != "a_L0_x" for n in names])
+    coordinates = [n for n in fmap.coordinate_names if n != "a_L0_x"]
+    keep = np.isin(fmap.coordinate_names, coordinates)
 
     def stride(offset):
-        p = {"gamma": gamma - offset}
-        try:
-            ev = fmap.evaluate(z, p=p)
-        except WalkerlabError:
-            return None, None
-        return ev.image, scuffs(walker, ev.extra["trajectory"], p=p)
+        return _scuffing_stride(fmap, walker, z, {"gamma": gamma - offset})
 
     lo, hi = bracket
     if stride(lo)[1] != [] or stride(hi)[1] == []:
         raise ModelError(f"the bracket {bracket} of slope offsets does not hold the "
-                               "first scuff: widen it")
+                         "first scuff: widen it")
     failures = []
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
@@ -833,7 +828,7 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
         extrapolated = (smooth[0] * (1 + s) * (2 + s) / 2 - smooth[1] * s * (2 + s)
                         + smooth[2] * s * (1 + s) / 2)
         c = (image - extrapolated)[keep]
-        nxt = [_next_scuff_speed(fmap, walker, x, {"gamma": gamma - hi - d})
+        nxt = [_first_scuff_speed(*_scuffing_stride(fmap, walker, x, {"gamma": gamma - hi - d}))
                for x in (image, extrapolated)]
         rows.append(dict(offset=d, failed=False, correction=float(np.linalg.norm(c)),
                          correction_vector=c, speed=sc[0]["speed"],
@@ -842,7 +837,7 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
     ok = [r for r in rows if not r["failed"]]
     if len(ok) < 2:
         raise ModelError(f"only {len(ok)} of the offsets {list(offsets)} gave a scuffing "
-                               "stride: choose larger offsets")
+                         "stride: choose larger offsets")
     logd = np.log([r["offset"] for r in ok])
     return dict(gamma_grazing=gamma, offset_grazing=hi,
                 bisection_failures=[f - hi for f in failures],
@@ -850,17 +845,25 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
                 exponent=float(np.polyfit(logd, np.log([r["correction"] for r in ok]), 1)[0]),
                 speed_exponent=float(np.polyfit(logd, np.log([r["speed"] for r in ok]), 1)[0]),
                 per_speed=[r["correction"] / r["speed"] for r in ok],
-                coordinates=[n for n in names if n != "a_L0_x"])
+                coordinates=coordinates)
 
 
-def _next_scuff_speed(fmap, walker, z, p) -> float:
-    """Touchdown speed (m/s) of the first scuff of one stride of ``fmap`` from ``z`` at
-    parameters ``p``: 0 if it does not scuff, NaN if it does not reach the section."""
+def _scuffing_stride(fmap, walker, z, p) -> tuple:
+    """One stride of ``fmap`` from ``z`` at parameters ``p``: its image and its scuffs
+    (:func:`~walkerlab.gait_measures.scuffs`), or ``(None, None)`` if it does not reach the
+    section."""
     try:
         ev = fmap.evaluate(z, p=p)
     except WalkerlabError:
+        return None, None
+    return ev.image, scuffs(walker, ev.extra["trajectory"], p=p)
+
+
+def _first_scuff_speed(image, found) -> float:
+    """Touchdown speed (m/s) of the first of a stride's scuffs ``found``: 0 if there is none,
+    NaN if the stride did not reach the section (``image`` None)."""
+    if image is None:
         return float("nan")
-    found = scuffs(walker, ev.extra["trajectory"], p=p)
     return float(found[0]["speed"]) if found else 0.0
 
 
