@@ -80,6 +80,32 @@ TWIN = wl.HybridSystem("twin_guards", ("x", "v"), {"level": 0.0, "push": 0.0},
 
 
 @K.rhs_kernel
+def _soft_ground_rhs(x, s, p, out):     # falls freely in the air, a stiff spring in contact
+    out[0] = x[1]
+    out[1] = -1e4 * x[0] if s[0] == 1 else -1.0
+
+
+@K.events_kernel
+def _scaled_contact(x, s, p, out):      # touchdown in the air, on the height; liftoff in
+    out[0] = x[0] if s[0] == 0 else np.nan                # contact, on the height scaled
+    out[1] = p[0] * x[0] if s[0] == 1 else np.nan         # by p0
+
+
+@K.reset_kernel
+def _toggle_contact(i, x, s, p, xo, so):
+    xo[:] = x
+    so[0] = 1 - s[0]
+
+
+# a contact whose liftoff guard (scaled by ``scale``) can stay within event_tol of zero:
+# dropped from height 1/2, the mass lands at t = 1 with speed 1 and lifts off pi/100 later
+SOFT_GROUND = wl.HybridSystem("soft_ground", ("x", "v"), {"scale": 1.0},
+                              [wl.Event("touchdown", -1), wl.Event("liftoff", +1)],
+                              _soft_ground_rhs, _scaled_contact, _toggle_contact,
+                              discrete={"contact": 0})
+
+
+@K.rhs_kernel
 def _blowup_rhs(x, s, p, out):          # x' = x^2: x(t) = 1/(1 - t) from x(0) = 1
     out[0] = x[0] * x[0]
 
@@ -170,6 +196,31 @@ def test_split_runs_see_the_events_of_the_unsplit_run(ball, ball_orbits):
     b = wl.integrate(ball, a.x, (2.0, 4.1), s0=a.s, armed=a.armed)
     assert len(a.events) + len(b.events) == len(whole.events)
     assert np.allclose(np.concatenate([a.events.t, b.events.t]), whole.events.t, atol=1e-12)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-12])
+def test_a_guard_another_reset_made_defined_arms_at_any_depth(scale):
+    """The liftoff guard becomes defined at the touchdown reset and, scaled by 1e-12, never
+    gets event_tol (1e-10) below zero during the contact: it must still fire, and so must
+    the touchdown that follows the next flight, whatever the scale."""
+    tr = wl.integrate(SOFT_GROUND, [0.5, 0.0], 3.04, p={"scale": scale})
+    assert tr.events.sequence() == ["touchdown", "liftoff", "touchdown"]
+    assert np.allclose(tr.events.t, [1.0, 1.0 + math.pi / 100, 3.0 + math.pi / 100],
+                       atol=1e-8)
+
+
+def test_a_pending_guard_is_carried_into_a_continued_run():
+    p = {"scale": 1e-12}
+    whole = wl.integrate(SOFT_GROUND, [0.5, 0.0], 1.5, p=p)
+    a = wl.integrate(SOFT_GROUND, [0.5, 0.0], 1.5, p=p, terminal="touchdown")
+    assert a.events.sequence() == ["touchdown"] and a.armed[1] in (1, 2)  # liftoff (pending)
+    b = wl.integrate(SOFT_GROUND, a.x, (a.t, 1.5), s0=a.s, p=p, armed=a.armed)
+    assert b.events.sequence() == ["liftoff"]
+    assert abs(b.events.t[0] - whole.events.t[1]) < 1e-12
+    # by the default rule (disarmed until event_tol deep) the continued run misses it
+    assert len(wl.integrate(SOFT_GROUND, a.x, (a.t, 1.5), s0=a.s, p=p).events) == 0
+    with pytest.raises(wl.ModelError, match="arming codes"):
+        wl.integrate(SOFT_GROUND, a.x, (a.t, 1.5), s0=a.s, p=p, armed=[0, 3])
 
 
 def test_simultaneous_events_apply_in_index_order():

@@ -76,6 +76,32 @@ def test_grazing_variants_move_tied_parameters_together():
         paper1._natural_steps(None, np.zeros(3), {}, ("foot_L0_z", "foot_R0_z"), [[0.1]])
 
 
+def test_a_return_far_from_the_gaits_stride_time_is_not_counted_as_walking():
+    """Past grazing a collapsing walker still returns to the section; ``_iterate_past``
+    counts a return as a stride only within a quarter of the gait's stride time."""
+    sg = paper1.run("paper1-soft-knee-grazing")
+    rec = load_gait("2d_limping")
+    w = rec.walker()
+    fmap = rec.map(w)
+    z, T, p = np.asarray(sg["grazing"]["z"]), sg["grazing"]["time"], {"gamma": sg["grazing"]["gamma"]}
+    walked = paper1._iterate_past(w, fmap, z, p, 2, T)          # at grazing: the gait itself
+    assert walked["strides"] == 2 and walked["error"] is None
+    assert np.allclose(walked["times"], T, rtol=1e-6)
+    wrong = paper1._iterate_past(w, fmap, z, p, 2, 2 * T)
+    assert wrong["strides"] == 0 and "collapsing, not walking" in wrong["error"]
+    for run in sg["past"]:
+        assert np.all(np.abs(np.asarray(run["times"]) - T) <= 0.25 * T)
+
+
+def test_variant_labels_say_what_changed():
+    assert paper1.variant_label(dict(parameters=("c_hip",), factor=4.0)) == "c_hip ×4"
+    toe = ("foot_L0_z", "foot_R0_z")
+    assert (paper1.variant_label(dict(parameters=toe, shift=0.005))
+            == "toe points foot_L0_z, foot_R0_z 5 mm up")
+    assert (paper1.variant_label(dict(parameters=("foot_L0_x", "foot_R0_x"), shift=-0.005))
+            == "toe points foot_L0_x, foot_R0_x 5 mm back")
+
+
 def test_a_stored_grazing_variant_grazes_and_its_strides_past_grazing_repeat():
     """One point of ``paper1-grazing-variants`` recomputed: the last gait of the first
     variant that grazes is a fixed point of its stride map, and its first iterates past
@@ -91,7 +117,7 @@ def test_a_stored_grazing_variant_grazes_and_its_strides_past_grazing_repeat():
     assert np.max(np.abs(fm(z) - z)) < 1e-8
     past = row["past"][0]
     again = paper1._iterate_past(w, fmap, z, dict(fixed, gamma=past["gamma"]),
-                                 min(past["strides"], 2))
+                                 min(past["strides"], 2), row["branch"]["times"][-1])
     assert np.array_equal(again["z"], np.asarray(past["z"])[:len(again["z"])])
 
 
@@ -185,15 +211,12 @@ def test_the_neimark_sacker_points_and_the_invariant_curve_are_recomputed():
         assert np.max(np.abs(z - pts[k])) < 1e-9
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known bug, not fixed yet: a contact shallower than the integrator's event_tol (1e-10 m) "
-    "never ends. The liftoff guard becomes defined at the touchdown reset within event_tol of "
-    "zero, so by the arming rule (walkerlab.hybrid.core) it never arms, and the foot stays "
-    "in contact mode (held by the tangential anchor spring) after it has risen off the ground"))
 def test_a_scuff_shallower_than_the_event_tolerance_still_ends_in_a_liftoff():
     """The soft-knee walker's grazing gait, one stride at slopes just past grazing: the
     first slope offset at which the stride scuffs (located by bisection to 1e-10 rad) gives
-    a scuff a fraction of a nanometre deep, which must end in a liftoff like any other."""
+    a scuff a fraction of a nanometre deep, which must end in a liftoff like any other (the
+    liftoff guard, made defined by the touchdown's reset, is pending: it arms at any depth,
+    not only past event_tol)."""
     from walkerlab.gait_measures import scuffs
     sg = paper1.run("paper1-soft-knee-grazing")
     rec = load_gait("2d_limping")

@@ -34,6 +34,12 @@ def test_points_of_the_stored_slice_are_recomputed():
             assert paper7.strides_walked(config, basin["du7"][i], basin["du9"][j]) == grid[i, j]
 
 
+def test_a_controlled_walker_that_falls_stops_counting_at_the_fall():
+    """From this start the controlled walker falls in its first stride (its ``fall`` event
+    fires), and its thighs still pass each other afterwards: that is no stride walked."""
+    assert paper7.strides_walked("controlled", 0.0, -1.5) == 0
+
+
 def test_controlled_configuration_is_the_paper6_foot_turn_on_the_passive_gait():
     cmap, law = paper7.controller()
     lin = cmap.linearise(law.z_ref)

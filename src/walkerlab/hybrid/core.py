@@ -22,12 +22,15 @@ Algorithm
   applied in the same instant, in ascending event index (each only if its guard still
   holds after the previous resets) — a deterministic order.
 * Arming: an event fires only after its function has been on the side it crosses from by
-  more than ``event_tol``. At the start, and for an event whose value a reset changed, the
-  event is disarmed until then — so a guard that starts at zero right after a reset does not
-  re-trigger.
+  more than ``event_tol``. At the start, and for the event a reset just applied, the event
+  is disarmed until then — so a guard that starts at zero right after its own reset does
+  not re-trigger. An event with a direction that *another* event's reset made defined or
+  moved (a contact's liftoff guard at its touchdown) is *pending*: it arms as soon as it is
+  on the side it crosses from by any amount, so that a contact shallower than
+  ``event_tol`` still ends.
 * Continuing a run: the arming state can be passed in (``armed0``: 1 armed, 0 disarmed,
-  −1 by the rule above) and is returned, so that a run split into pieces detects exactly
-  the events of the unsplit run.
+  2 pending, −1 by the rule above) and is returned, so that a run split into pieces
+  detects exactly the events of the unsplit run.
 * Blanking: an event can be ignored until a given time (``blank_until``), e.g. a Poincaré
   section right after the start on it; after that it arms by the rule above.
 * Zeno: more than ``zeno_count`` consecutive events, each less than ``zeno_dt`` after the
@@ -53,6 +56,11 @@ STATUS_STEP_TOO_SMALL = -2
 STATUS_ZENO = -3
 STATUS_MAX_EVENTS = -4
 STATUS_NONFINITE = -5
+
+# arming states of an event (``armed0`` and the returned arming)
+ARM_DISARMED = 0
+ARM_ARMED = 1
+ARM_PENDING = 2
 
 # layout of the float options
 F_RTOL, F_ATOL, F_H0, F_HMAX, F_EVENT_TOL, F_TIME_TOL, F_SIMUL_TOL, F_ZENO_DT, F_T0, F_TEND = range(10)
@@ -544,6 +552,8 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
     armed = borrowed(armed_mem)
     armed_scan_mem = np.zeros(m, dtype=np.bool_)
     armed_scan = borrowed(armed_scan_mem)
+    pending_mem = np.zeros(m, dtype=np.bool_)      # arms on its pre-crossing side by any amount
+    pending = borrowed(pending_mem)
     cand_theta_mem = np.empty(m)
     cand_theta = borrowed(cand_theta_mem)
     cand_flag_mem = np.zeros(m, dtype=np.bool_)
@@ -597,7 +607,8 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         for i in range(m):
             v = hcur[i]
             if armed0[i] >= 0:
-                armed[i] = armed0[i] == 1 and not np.isnan(v)
+                armed[i] = armed0[i] == ARM_ARMED and not np.isnan(v)
+                pending[i] = armed0[i] == ARM_PENDING and directions[i] != 0
             elif directions[i] == 0:
                 armed[i] = abs(v) > etol
             else:
@@ -798,7 +809,9 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                     if not armed_scan[i]:
                         # a disarmed event (e.g. just reset onto its guard) may leave to the
                         # side it crosses from and come back within this sub-interval: look
-                        # for that excursion's extremum; beyond event_tol it arms the event
+                        # for that excursion's extremum; beyond event_tol (a pending event:
+                        # beyond zero) it arms the event
+                        arm_tol = 0.0 if pending[i] else etol
                         if extrema:
                             for sgn in (1, -1):
                                 if d != 0 and sgn != -d:
@@ -806,8 +819,8 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                                 if not (sgn * hd[j, i] > 0.0 and sgn * hd[j + 1, i] < 0.0):
                                     continue
                                 tm, hm = _extremum(events, kind, Dc, Y, n, s, p, xs, hw, i, sgn,
-                                                   ta, tb, tol_theta, etol)
-                                if sgn * hm > etol:
+                                                   ta, tb, tol_theta, arm_tol)
+                                if sgn * hm > arm_tol:
                                     armed_scan[i] = True
                                     if -sgn * b >= 0.0:
                                         cand_theta[i] = _refine_root(events, kind, Dc, Y, n, s,
@@ -822,7 +835,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                         if d == 0:
                             armed_scan[i] = abs(b) > etol
                         else:
-                            armed_scan[i] = d * b < -etol
+                            armed_scan[i] = d * b < -arm_tol
                         continue
                     if d > 0:
                         cross = a < 0.0 and b >= 0.0
@@ -902,6 +915,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                 armed[i] = armed_scan[i]
                 if armed[i]:
                     leaving[i] = False
+                    pending[i] = False
             if save_steps:
                 st_t, st_x, st_s, nst = _save_step(st_t, st_x, st_s, nst, t, Y, s, n)
             h = h_next
@@ -955,21 +969,28 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         events(Y[:n], s, p, hcur)
         for i in range(m):
             v = hcur[i]
+            d = directions[i]
             if np.isnan(v):
                 armed[i] = False
-            elif applied[i] or np.isnan(hbefore[i]) or abs(v - hbefore[i]) > etol:
-                if directions[i] == 0:
-                    armed[i] = abs(v) > etol
+                pending[i] = False
+            elif applied[i] or d == 0:
+                if applied[i] or np.isnan(hbefore[i]) or abs(v - hbefore[i]) > etol:
+                    armed[i] = abs(v) > etol if d == 0 else d * v < -etol
+                    pending[i] = False
                 else:
-                    armed[i] = directions[i] * v < -etol
-            else:
-                # untouched by the resets: armed if it was at the start of the step or is on
-                # its pre-crossing side now (the scan's arming refers to the end of a
-                # sub-interval, which may lie beyond this instant)
-                if directions[i] == 0:
                     armed[i] = armed[i] or abs(v) > etol
-                else:
-                    armed[i] = armed[i] or directions[i] * v < -etol
+            else:
+                # another event's reset made it defined or moved it: pending; untouched by
+                # the resets: armed if it was at the start of the step or is on its
+                # pre-crossing side now (the scan's arming refers to the end of a
+                # sub-interval, which may lie beyond this instant)
+                if np.isnan(hbefore[i]) or abs(v - hbefore[i]) > etol:
+                    pending[i] = True
+                    armed[i] = False
+                arm_tol = 0.0 if pending[i] else etol
+                armed[i] = armed[i] or d * v < -arm_tol
+                if armed[i]:
+                    pending[i] = False
         # guard velocity just after the reset: an event whose motion now heads back to the
         # side it crosses from (a bounce) must arm again before it can be crossed; crossing
         # back without arming means the bounces fell below event_tol (chattering)
@@ -1007,12 +1028,18 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         h = h_next
 
     S = Y[n:].reshape((n, kt)).copy() if sens else np.zeros((n, 0))
+    arming = np.full(m, ARM_DISARMED, dtype=np.int64)
+    for i in range(m):
+        if armed[i]:
+            arming[i] = ARM_ARMED
+        elif pending[i]:
+            arming[i] = ARM_PENDING
     keep_alive(Y_mem, s_mem, K_mem, Ynew_mem, Ytmp_mem, Dc_mem, xs_mem, xb_mem, fb_mem, hw_mem,
-               hs_mem, hd_mem, hcur_mem, armed_mem, armed_scan_mem, cand_theta_mem,
-               cand_flag_mem)
+               hs_mem, hd_mem, hcur_mem, armed_mem, armed_scan_mem, pending_mem,
+               cand_theta_mem, cand_flag_mem)
     return (status, info, t, Y[:n].copy(), s.copy(), S, S_pre, occ,
             ev_t[:ne].copy(), ev_i[:ne].copy(), ev_xb[:ne].copy(), ev_xa[:ne].copy(),
             ev_sb[:ne].copy(), ev_sa[:ne].copy(), ev_tr[:ne].copy(),
             st_t[:nst].copy(), st_x[:nst].copy(), st_s[:nst].copy(),
             out_x[:k_eval].copy(), out_s[:k_eval].copy(), clear_v, clear_t, clear_x,
-            armed.astype(np.int64).copy())
+            arming)

@@ -210,9 +210,7 @@ class Integrator:
         if armed is None:
             armed0 = self._default_arming
         else:
-            armed0 = np.asarray(armed, dtype=bool).astype(np.int64).ravel()
-            if armed0.size != m:
-                raise ModelError(f"armed must have one entry per event ({m}), got {armed0.size}")
+            armed0 = _arming_codes(armed, m)
         out = _run_core(system, self._kernels, self._caps, *self._fixed, x0v, s0v, pv,
                         self._S0, fopts, self._iopts, self._directions,
                         self._terminal, self._sp_idx, te, blank_until, armed0)
@@ -251,7 +249,7 @@ class Integrator:
                                                  and ev_t.size else None),
             sensitivity_params=self._sens_names,
             occurrences=dict(zip(names, occ.tolist())),
-            closest_approach=closest, armed=armed_end.astype(bool),
+            closest_approach=closest, armed=armed_end,
             stats=dict(steps=counters[core.N_STEPS], accepted=counters[core.N_ACCEPTED],
                        rejected=counters[core.N_REJECTED], rhs_evaluations=counters[core.N_RHS],
                        events=counters[core.N_EVENTS]))
@@ -325,7 +323,10 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         Step-size bound and initial step (default: Hairer's automatic choice).
     event_tol : float
         An event fires only after its function has been more than this far on the side it
-        crosses from; also the change that re-arms an event after a reset (units of h).
+        crosses from; also the change that re-arms an event after a reset (units of h). An
+        event that another event's reset made defined or moved (a contact's liftoff guard at
+        its touchdown) is exempt: it arms on that side by any amount, so that a contact
+        shallower than ``event_tol`` still ends (see :mod:`walkerlab.hybrid.core`).
     time_tol : float, optional
         Accuracy of event times (default ``4 ε max(1, |t|)``).
     simultaneous_tol : float
@@ -347,10 +348,12 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         Keep every accepted step point (for plots); turn off for long runs.
     blank : mapping of str to float, optional
         Ignore these events during this long after t0 (a Poincaré section one starts on).
-    armed : array-like of bool, optional
-        Initial arming of each event (default: by the ``event_tol`` rule). To continue a
-        run exactly, pass the previous trajectory's ``armed`` (a state reached just before
-        an event is otherwise indistinguishable from one just after its reset).
+    armed : array-like of bool or int, optional
+        Initial arming of each event (default: by the ``event_tol`` rule): ``True``/1
+        armed, ``False``/0 disarmed, 2 pending (arms as soon as the event is on the side it
+        crosses from by any amount; see :mod:`walkerlab.hybrid.core`). To continue a run
+        exactly, pass the previous trajectory's ``armed`` (a state reached just before an
+        event is otherwise indistinguishable from one just after its reset).
     raise_on_failure : bool
         Raise a typed error on failure (default); otherwise return the partial trajectory
         with its failure ``status``.
@@ -379,6 +382,20 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
 
 #: the arguments of :func:`integrate` that :meth:`Integrator.run` takes per run
 _PER_RUN = ("s0", "p", "t_eval", "blank", "armed")
+
+
+def _arming_codes(armed, m: int) -> np.ndarray:
+    """``armed`` (bools, or the codes of ``Trajectory.armed``) as the core's int64
+    arming codes, one per event; a wrong length or an unknown code is a ModelError."""
+    a = np.asarray(armed)
+    codes = (a.astype(np.int64) if a.dtype == bool else np.asarray(a, dtype=np.int64)).ravel()
+    if codes.size != m:
+        raise ModelError(f"armed must have one entry per event ({m}), got {codes.size}")
+    known = (core.ARM_DISARMED, core.ARM_ARMED, core.ARM_PENDING)
+    if not np.all(np.isin(codes, known)) or not np.array_equal(codes, a.ravel()):
+        raise ModelError(f"armed holds bools or the arming codes {known} (disarmed, armed, "
+                         f"pending), got {a.ravel().tolist()}")
+    return codes
 #: :class:`Integrator`'s options and their defaults: :func:`integrate`'s own (one list)
 _OPTION_DEFAULTS = {name: arg.default
                     for name, arg in inspect.signature(integrate).parameters.items()

@@ -132,8 +132,11 @@ class Trajectory:
         (possible when the event's reset leaves the motion unchanged, i.e. a monitor)
         counts negative with its depth; an event that fired without such an extremum has
         clearance ``-1e-300``. Through a grazing bifurcation the clearance changes sign.
-    armed : ndarray of bool
-        Arming of each event at the end: pass it as ``armed`` to continue the run exactly.
+    armed : ndarray of int
+        Arming of each event at the end: 1 armed, 0 disarmed, 2 pending (it arms as soon as
+        it is on the side it crosses from by any amount: a guard another event's reset made
+        defined, such as a contact's liftoff). Pass it as ``armed`` to continue the run
+        exactly; ``armed == 1`` is the mask of armed events.
     stats : dict
         ``steps``, ``accepted``, ``rejected``, ``rhs_evaluations``, ``events``.
     """

@@ -27,8 +27,8 @@ from . import code_digest, compute_studies, constants_of, run_study, study_main,
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip",
            "quasiperiodic_gait", "hip_track", "gait_classification", "soft_knee_grazing",
-           "grazing_variants", "GRAZING_VARIANTS", "symmetry_breaking", "period_doubling",
-           "knee_scan", "grazing_correction", "STUDIES", "compute_all"]
+           "grazing_variants", "GRAZING_VARIANTS", "variant_label", "symmetry_breaking",
+           "period_doubling", "knee_scan", "grazing_correction", "STUDIES", "compute_all"]
 
 #: the stored reference gaits (``data/gaits``) the studies start from
 GAITS = ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line")
@@ -308,8 +308,10 @@ def soft_knee_grazing(max_points: int = 12, past=(1e-5, 1e-4, 1e-3),
     -------
     dict
         ``branch`` (record), ``grazing`` (``gamma``, ``z``, ``time``, ``multipliers`` of the
-        last point) and ``past`` (per slope offset: ``gamma``, ``strides`` completed,
-        ``error``, the section iterates ``z``).
+        last point) and ``past`` (per slope offset, the strides of walking that follow:
+        ``gamma``, ``strides`` (walking strides: a return to the section within a quarter
+        stride time of the gait's), their ``times`` (s), ``error`` (why the iteration
+        stopped: a fall, or a return that was not a stride; None) and the iterates ``z``).
     """
     rec = load_gait("2d_limping")
     walker = rec.walker()
@@ -319,26 +321,41 @@ def soft_knee_grazing(max_points: int = 12, past=(1e-5, 1e-4, 1e-3),
     record = branch.to_record().as_dict()
     z_graze = np.asarray(record["z"][-1])
     g_graze = float(record["parameter_values"][-1])
-    runs = [_iterate_past(walker, fmap, z_graze, {"gamma": g_graze - offset}, strides)
-            for offset in past]
+    runs = [_iterate_past(walker, fmap, z_graze, {"gamma": g_graze - offset}, strides,
+                          record["times"][-1]) for offset in past]
     return dict(branch=record, past=runs,
                 grazing=dict(gamma=g_graze, z=z_graze, time=record["times"][-1],
                              multipliers=record["multipliers"][-1]))
 
 
-def _iterate_past(walker, fmap, z, p: dict, strides: int) -> dict:
+def _iterate_past(walker, fmap, z, p: dict, strides: int, period: float) -> dict:
     """The stride map at parameters ``p`` iterated from ``z`` (a point of ``fmap``) until the
-    walker falls or ``strides`` strides are done: ``gamma``, ``strides`` completed, ``error``
-    (the fall's message, or None) and the section iterates ``z``."""
+    walker falls, stops walking, or ``strides`` strides are done.
+
+    A return to the section counts as a stride of walking only if it takes within a quarter of
+    ``period`` (s, the stride time of the gait at ``z``) of that time: a collapsing walker
+    still swings its legs past each other, in returns of a few seconds or of a few hundredths
+    of a second, and those are not strides of a gait. Returns ``gamma``, ``strides`` (walking
+    strides completed), ``times`` (s, theirs), ``error`` (why the iteration stopped early:
+    the fall's message, or the return that was not a stride; None if it did not) and the
+    section iterates ``z`` (the start and the walking strides' images).
+    """
     fm = stride_map(walker, reference=fmap.full_state(z), p=p)
-    iterates, error = [np.asarray(z, dtype=float)], None
+    iterates, times, error = [np.asarray(z, dtype=float)], [], None
     for _ in range(strides):
         try:
-            iterates.append(fm(iterates[-1]))
+            ev = fm.evaluate(iterates[-1])
         except WalkerlabError as exc:
             error = str(exc)
             break
-    return dict(gamma=p["gamma"], strides=len(iterates) - 1, error=error, z=np.array(iterates))
+        if abs(ev.extra["time"] - period) > 0.25 * period:
+            error = (f"return {len(times) + 1} took {ev.extra['time']:.3f} s against the gait's "
+                     f"{period:.3f} s: the walker is collapsing, not walking")
+            break
+        iterates.append(ev.image)
+        times.append(ev.extra["time"])
+    return dict(gamma=p["gamma"], strides=len(times), times=np.array(times), error=error,
+                z=np.array(iterates))
 
 
 #: the soft-knee walker's changes tried by :func:`grazing_variants`: each names the
@@ -389,9 +406,11 @@ def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int 
     -------
     dict
         ``start_gamma``; ``rows``: per variant ``parameters``, ``factor`` or ``shift``,
-        ``values`` (the new values), and either ``failed`` (the message) or ``branch``
-        (record), ``gamma`` and ``clearance`` (m) of the last gait, ``stable``, ``grazes``
-        and ``past`` (as in ``paper1-soft-knee-grazing``; empty unless it grazes).
+        ``values`` (the new values), ``label`` (:func:`variant_label`), and either
+        ``failed`` (the message) or ``branch`` (record), ``gamma`` and ``clearance`` (m) of
+        the last gait, ``stable``, ``grazes``, ``lowest_in_swing`` (where its foot comes
+        lowest: the fraction of the way from lift-off to knee lock) and ``past`` (as in
+        ``paper1-soft-knee-grazing``; empty unless it grazes).
     """
     sg = run("paper1-soft-knee-grazing")
     rec = load_gait("2d_limping")
@@ -406,7 +425,8 @@ def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int 
         names = tuple(variant["parameters"])
         fixed = _variant_values(variant, defaults)
         row = dict(variant, parameters=names, values=fixed)
-        label = _variant_label(variant)
+        label = variant_label(variant)
+        row["label"] = label
         try:
             steps = [[defaults[n] + f * (fixed[n] - defaults[n]) for n in names]
                      for f in (0.2, 0.4, 0.6, 0.8)] + [[fixed[n] for n in names]]
@@ -422,14 +442,14 @@ def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int 
         record = branch.to_record().as_dict()
         z, g = np.asarray(record["z"][-1]), float(record["parameter_values"][-1])
         p = dict(fixed, gamma=g)
-        clearance = swing_clearance(walker, fmap.full_state(z), 2.5 * record["times"][-1],
-                                    p=p)["min"]
+        swings = swing_clearance(walker, fmap.full_state(z), 2.5 * record["times"][-1], p=p)
+        clearance = swings["min"]
         stable = bool(np.all(np.abs(stored_complex(record["multipliers"][-1])) < 1))
         grazes = bool(stable and abs(clearance) < 1e-5)
-        runs = ([_iterate_past(walker, fmap, z, dict(fixed, gamma=g - offset), strides)
-                 for offset in past] if grazes else [])
+        runs = ([_iterate_past(walker, fmap, z, dict(fixed, gamma=g - offset), strides,
+                               record["times"][-1]) for offset in past] if grazes else [])
         row.update(branch=record, gamma=g, clearance=clearance, stable=stable, grazes=grazes,
-                   past=runs)
+                   lowest_in_swing=_lowest_in_swing(swings), past=runs)
         rows.append(row)
         print(f"grazing variant {label}: last gait at gamma {g:.6f}, clearance "
               f"{clearance:.1e} m, stable {stable}; past grazing: "
@@ -438,11 +458,26 @@ def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int 
     return dict(start_gamma=g0, rows=rows)
 
 
-def _variant_label(variant: dict) -> str:
-    """``c_hip x4`` or ``foot_L0_z, foot_R0_z +0.005 m``: a variant in a progress line."""
+def variant_label(variant: dict) -> str:
+    """A :data:`GRAZING_VARIANTS` entry (or a row of ``paper1-grazing-variants``) in words:
+    ``c_hip ×4``, or ``toe points foot_L0_z, foot_R0_z 5 mm up`` (+x forward, +z up)."""
     names = ", ".join(variant["parameters"])
-    return (f"{names} x{variant['factor']:g}" if "factor" in variant
-            else f"{names} {variant['shift']:+g} m")
+    if "factor" in variant:
+        return f"{names} ×{variant['factor']:g}"
+    axis = {"x": ("forward", "back"), "z": ("up", "down")}[variant["parameters"][0][-1]]
+    return (f"toe points {names} {1000 * abs(variant['shift']):g} mm "
+            f"{axis[0] if variant['shift'] > 0 else axis[1]}")
+
+
+def _lowest_in_swing(swings: dict) -> float:
+    """Where the foot comes lowest in the swing of a :func:`swing_clearance` result that
+    comes lowest: the fraction of the way from its lift-off to its knee lock (NaN if no
+    swing with a knee lock was seen)."""
+    locked = [e for e in swings["L"] + swings["R"] if np.isfinite(e["t_knee_lock"])]
+    if not locked:
+        return float("nan")
+    e = min(locked, key=lambda e: e["clearance"])
+    return float((e["t_min"] - e["t_liftoff"]) / (e["t_knee_lock"] - e["t_liftoff"]))
 
 
 def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float = 0.03,
@@ -877,7 +912,7 @@ STUDY_HELPERS = {"symmetric_branches": (_symmetric_start,),
                  "quasiperiodic_gait": (_genuine_neimark_sacker,),
                  "soft_knee_grazing": (_iterate_past,),
                  "grazing_variants": (_iterate_past, _natural_steps, _variant_values,
-                                      _variant_label)}
+                                      variant_label, _lowest_in_swing)}
 
 #: the studies whose stored results a study loads (their full keys are part of its digest)
 STUDY_UPSTREAM = {"quasiperiodic_gait": ("paper1-neimark-sacker-hip",),

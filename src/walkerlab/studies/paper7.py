@@ -54,7 +54,8 @@ from ..models import muscles as muscles_module
 from ..models import musculoskeletal as msk_module
 from ..models.walker import walker_2d, walker_3d
 from ..sweep import grid, sweep
-from . import code_digest, paper1, paper6, run_study, study_main, upstream_keys
+from ..paths import build_dir
+from . import code_digest, library_digest, paper1, paper6, run_study, study_main, upstream_keys
 
 __all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passive_ranges", "muscles", "walker",
            "controller", "start_state", "strides_walked", "nominal_runs", "basin_slice",
@@ -164,7 +165,15 @@ def _strides(w, x0, max_strides: int, save_steps: bool = False):
 
 
 def _controlled_strides(cmap, law, x0, max_strides: int) -> int:
-    return int(simulate_control(cmap, x0[cmap.pmap.free], max_strides, law).u.size)
+    """Strides of the controlled walker from ``x0`` before a fall or ``max_strides``. Its
+    stride map does not stop at the ``fall`` event (a fallen walker's thighs can still pass
+    each other, in returns that are not strides), so a stride in which the walker falls
+    ends the count, as ``terminal={"fall": 1}`` does for the other walkers (:func:`_strides`)."""
+    run = simulate_control(cmap, x0[cmap.pmap.free], max_strides, law, keep_trajectories=True)
+    for k, tr in enumerate(run.trajectories):
+        if tr.occurrences["fall"]:
+            return k
+    return int(run.u.size)
 
 
 def strides_walked(config: str, du7: float = 0.0, du9: float = 0.0,
@@ -285,6 +294,11 @@ def unstable_slice(n: int = 11, span7: float = 0.02, span9: float = 0.02) -> dic
     few hundredths), for every model of :data:`UNSTABLE_CONFIGS` (a sweep on local
     processes per model).
 
+    Each sweep keeps its finished chunks in ``build/sweeps/``, keyed on the library digest
+    and this study's digest besides the sweep's own inputs: a worker process of this sweep has died twice, in a
+    segmentation fault inside the integrator that is not explained yet, and then running
+    the study again computes only the chunks that had not finished.
+
     Returns
     -------
     dict
@@ -300,7 +314,8 @@ def unstable_slice(n: int = 11, span7: float = 0.02, span9: float = 0.02) -> dic
            "controlled_multipliers": setup.gait.lin.multipliers(setup.law), "strides": {}}
     for config in UNSTABLE_CONFIGS:
         res = sweep(_unstable_point, grid(du7=du7, du9=du9), kwargs={"config": config},
-                    name=f"paper7-unstable-{config}")
+                    name=f"paper7-unstable-{config}", store=build_dir() / "sweeps",
+                    inputs={"library": library_digest(), "study": _inputs_digest(unstable_slice)})
         out["strides"][config] = res["strides"].astype(int)
     return out
 
