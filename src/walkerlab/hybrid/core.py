@@ -22,12 +22,15 @@ Algorithm
   applied in the same instant, in ascending event index (each only if its guard still
   holds after the previous resets) — a deterministic order.
 * Arming: an event fires only after its function has been on the side it crosses from by
-  more than ``event_tol``. At the start, and for the event a reset just applied, the event
-  is disarmed until then — so a guard that starts at zero right after its own reset does
-  not re-trigger. An event with a direction that *another* event's reset made defined or
-  moved (a contact's liftoff guard at its touchdown) is *pending*: it arms as soon as it is
-  on the side it crosses from by any amount, so that a contact shallower than
-  ``event_tol`` still ends.
+  more than ``event_tol``. At the start, for the event a reset just applied, and for an
+  event without a direction whose value a reset changed by more than ``event_tol``, the
+  event is disarmed until then — so a guard that starts at zero right after its own reset
+  does not re-trigger. An event with a direction that *another* event's reset made defined
+  or moved by more than ``event_tol`` (a contact's liftoff guard at its touchdown) is
+  *pending*: it arms as soon as it is on the side it crosses from by any amount, so that a
+  contact shallower than ``event_tol`` still ends. Caveat: a pending guard has no noise
+  band; a reset leaves it about one rounding error on its pre-crossing side, so at a
+  tangency (guard and its rate both near zero) a noise-sized excursion can fire it.
 * Continuing a run: the arming state can be passed in (``armed0``: 1 armed, 0 disarmed,
   2 pending, −1 by the rule above) and is returned, so that a run split into pieces
   detects exactly the events of the unsplit run.
@@ -471,8 +474,9 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                    blank_until, armed0):
     """Integrate a hybrid system from (x0, s0) over [t0, t_end] (see the module docstring).
 
-    Returns a tuple (status, info, t, Y, s, S_pre, occurrences, event log..., steps...,
-    t_eval states, clearances); :func:`walkerlab.hybrid.integrate.integrate` unpacks it.
+    Returns a tuple (status, info, t, Y, s, S, S_pre, occurrences, event log..., steps...,
+    t_eval states, clearances, arming codes); :func:`walkerlab.hybrid.integrate.integrate`
+    unpacks it.
     """
     n = x0.size
     m = directions.size

@@ -324,9 +324,10 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     event_tol : float
         An event fires only after its function has been more than this far on the side it
         crosses from; also the change that re-arms an event after a reset (units of h). An
-        event that another event's reset made defined or moved (a contact's liftoff guard at
-        its touchdown) is exempt: it arms on that side by any amount, so that a contact
-        shallower than ``event_tol`` still ends (see :mod:`walkerlab.hybrid.core`).
+        event with a direction that another event's reset made defined or moved by more
+        than this (a contact's liftoff guard at its touchdown) is exempt: it arms on that
+        side by any amount, so that a contact shallower than ``event_tol`` still ends (see
+        :mod:`walkerlab.hybrid.core`).
     time_tol : float, optional
         Accuracy of event times (default ``4 ε max(1, |t|)``).
     simultaneous_tol : float
@@ -396,6 +397,8 @@ def _arming_codes(armed, m: int) -> np.ndarray:
         raise ModelError(f"armed holds bools or the arming codes {known} (disarmed, armed, "
                          f"pending), got {a.ravel().tolist()}")
     return codes
+
+
 #: :class:`Integrator`'s options and their defaults: :func:`integrate`'s own (one list)
 _OPTION_DEFAULTS = {name: arg.default
                     for name, arg in inspect.signature(integrate).parameters.items()

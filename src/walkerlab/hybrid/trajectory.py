@@ -134,9 +134,10 @@ class Trajectory:
         clearance ``-1e-300``. Through a grazing bifurcation the clearance changes sign.
     armed : ndarray of int
         Arming of each event at the end: 1 armed, 0 disarmed, 2 pending (it arms as soon as
-        it is on the side it crosses from by any amount: a guard another event's reset made
-        defined, such as a contact's liftoff). Pass it as ``armed`` to continue the run
-        exactly; ``armed == 1`` is the mask of armed events.
+        it is on the side it crosses from by any amount: a guard with a direction that
+        another event's reset made defined or moved, such as a contact's liftoff). Pass it
+        as ``armed`` to continue the run exactly; ``armed == 1`` is the mask of armed
+        events (not ``armed`` itself: 2 is true).
     stats : dict
         ``steps``, ``accepted``, ``rejected``, ``rhs_evaluations``, ``events``.
     """
