@@ -83,7 +83,8 @@ def test_a_return_far_from_the_gaits_stride_time_is_not_counted_as_walking():
     rec = load_gait("2d_limping")
     w = rec.walker()
     fmap = rec.map(w)
-    z, T, p = np.asarray(sg["grazing"]["z"]), sg["grazing"]["time"], {"gamma": sg["grazing"]["gamma"]}
+    z, T = np.asarray(sg["grazing"]["z"]), sg["grazing"]["time"]
+    p = {"gamma": sg["grazing"]["gamma"]}
     walked = paper1._iterate_past(w, fmap, z, p, 2, T)          # at grazing: the gait itself
     assert walked["strides"] == 2 and walked["error"] is None
     assert np.allclose(walked["times"], T, rtol=1e-6)
@@ -249,6 +250,8 @@ def test_the_stride_map_correction_past_grazing_is_of_square_root_order():
     gc = paper1.grazing_correction(offsets=(1e-8, 1e-7, 1e-6))
     assert not any(r["failed"] for r in gc["rows"])
     assert abs(gc["exponent"] - 0.5) < 0.05 and abs(gc["speed_exponent"] - 0.5) < 0.02
+    # it lies along the scuffing (left) knee's rate, the same way at every offset
+    assert gc["main_coordinate"] == "u8" and min(gc["main_components"]) > 0.9
     assert np.ptp(gc["per_speed"]) < 0.05 * np.mean(gc["per_speed"])
     # the escaping sign: a scuff makes the next stride's scuff harder than the smooth map would
     assert all(r["next_speed"] > 2 * r["next_speed_smooth"] > 0 for r in gc["rows"])

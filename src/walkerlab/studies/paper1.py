@@ -828,7 +828,9 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
         did not reach the section);
         ``exponent`` (slope of log correction against log ``d``), ``speed_exponent``
         (slope of log speed against log ``d``), ``per_speed`` (correction / speed, per
-        offset), ``coordinates`` (those of the correction vector).
+        offset), ``coordinates`` (those of the correction vector), ``main_coordinate`` (the
+        one it lies along most, by the mean modulus of the unit correction's components)
+        and ``main_components`` (per offset, that component of the unit correction).
     """
     sg = run("paper1-soft-knee-grazing")
     rec = load_gait("2d_limping")
@@ -874,13 +876,16 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
         raise ModelError(f"only {len(ok)} of the offsets {list(offsets)} gave a scuffing "
                          "stride: choose larger offsets")
     logd = np.log([r["offset"] for r in ok])
+    units = np.array([r["correction_vector"] / r["correction"] for r in ok])
+    k_main = int(np.argmax(np.abs(units).mean(axis=0)))
     return dict(gamma_grazing=gamma, offset_grazing=hi,
                 bisection_failures=[f - hi for f in failures],
                 offsets=list(offsets), rows=rows,
                 exponent=float(np.polyfit(logd, np.log([r["correction"] for r in ok]), 1)[0]),
                 speed_exponent=float(np.polyfit(logd, np.log([r["speed"] for r in ok]), 1)[0]),
                 per_speed=[r["correction"] / r["speed"] for r in ok],
-                coordinates=coordinates)
+                coordinates=coordinates, main_coordinate=coordinates[k_main],
+                main_components=units[:, k_main].tolist())
 
 
 def _scuffing_stride(fmap, walker, z, p) -> tuple:

@@ -295,9 +295,9 @@ def unstable_slice(n: int = 11, span7: float = 0.02, span9: float = 0.02) -> dic
     processes per model).
 
     Each sweep keeps its finished chunks in ``build/sweeps/``, keyed on the library digest
-    and this study's digest besides the sweep's own inputs: a worker process of this sweep has died twice, in a
-    segmentation fault inside the integrator that is not explained yet, and then running
-    the study again computes only the chunks that had not finished.
+    and this study's digest besides the sweep's own inputs: a worker process of this sweep
+    has died twice, in a segmentation fault inside the integrator that is not explained
+    yet, and then running the study again computes only the chunks that had not finished.
 
     Returns
     -------
