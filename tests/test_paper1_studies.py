@@ -212,6 +212,30 @@ def test_the_neimark_sacker_points_and_the_invariant_curve_are_recomputed():
         assert np.max(np.abs(z - pts[k])) < 1e-9
 
 
+def test_the_2d_neimark_sacker_runs_are_iterates_of_the_live_stride_map():
+    """The 2D walker's test zero: on the side the study calls unstable the gait's complex
+    pair is outside the unit circle, on the other inside, and the stored section points of
+    each run are iterates of the live stride map at that side's slope."""
+    from walkerlab.analysis.continuation import iterated_map
+    from walkerlab.results import stored_complex
+    st = paper1.run("paper1-limping-neimark-sacker")
+    assert st["found"] and 0.0 < st["ns_angle"] < np.pi
+    rec = load_gait("2d_symmetric")
+    fmap = iterated_map(stride_map(walker_2d(), symmetric=True, reference=np.array(rec.x)), 2)
+    for side, outside in (("unstable", True), ("stable", False)):
+        d = st["sides"][side]
+        mu = stored_complex(d["multipliers"])
+        pair = np.abs(mu[np.abs(mu.imag) > 1e-6])
+        assert pair.size == 2 and bool(np.all(pair > 1.0)) == outside
+        assert abs(d["gamma"] - st["ns_parameter"]) < 1e-5
+        run = d["runs"][0]
+        pts = np.array(run["points"])
+        # the last point of a run that fell is the one whose stride fell
+        pts = pts[-4:-1] if run["fell"] else pts[:3]
+        for k in range(1, len(pts)):
+            assert np.max(np.abs(fmap(pts[k - 1], {"gamma": d["gamma"]}) - pts[k])) < 1e-9
+
+
 def test_a_scuff_shallower_than_the_event_tolerance_still_ends_in_a_liftoff():
     """The soft-knee walker's grazing gait, one stride at slopes just past grazing: the
     first slope offset at which the stride scuffs (located by bisection to 1e-10 rad) gives

@@ -155,6 +155,7 @@ def test_constants_of_refuses_a_constant_it_cannot_hash():
 @pytest.mark.parametrize("module, name, upstream_module, upstream", [
     ("paper1", "paper1-grazing-variants", "paper1", "paper1-soft-knee-grazing"),
     ("paper1", "paper1-quasiperiodic", "paper1", "paper1-neimark-sacker-hip"),
+    ("paper1", "paper1-limping-neimark-sacker", "paper1", "paper1-limping-branch"),
     ("paper2", "paper2-asymmetric-gait", "paper2", "paper2-asymmetric-normal-form"),
     ("paper6", "paper6-gain-A", "paper1", "paper1-symmetric-branches"),
     ("paper7", "paper7-unstable", "paper1", "paper1-symmetric-branches")])

@@ -26,7 +26,7 @@ from . import code_digest, compute_studies, constants_of, run_study, study_main,
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip",
-           "quasiperiodic_gait", "hip_track", "gait_classification", "soft_knee_grazing",
+           "quasiperiodic_gait", "limping_neimark_sacker", "hip_track", "gait_classification", "soft_knee_grazing",
            "grazing_variants", "GRAZING_VARIANTS", "variant_label", "symmetry_breaking",
            "period_doubling", "knee_scan", "grazing_correction", "STUDIES", "compute_all"]
 
@@ -233,6 +233,24 @@ def quasiperiodic_gait(past: float = 1e-5, kicks=(2e-3, 4.5e-3), iterates: int =
     half = stride_map(walker_3d(**rec.factory_args), symmetric=True,
                       reference=np.array(rec.x), p=p)
     orbit = find_periodic_orbit(half, np.asarray(ns[0]["z"]), p=p)
+    return dict(found=True, gamma=branch["gamma"], hip_half_width=float(hip), ns_parameter=hip_ns,
+                ns_angle=neimark_sacker_angle(stored_complex(ns[0]["multipliers"])), orbit=orbit.z,
+                multipliers=orbit.multipliers, runs=_kicked_runs(half, orbit, {}, kicks, iterates, keep),
+                coordinates=[half.system.states[i] for i in half.free])
+
+
+def _kicked_runs(fmap, orbit, p: dict, kicks, iterates: int, keep: int) -> list:
+    """``fmap`` (at parameters ``p``) iterated up to ``iterates`` times from ``orbit`` kicked
+    by each of ``kicks`` along the real part of the eigenvector of its complex multiplier of
+    largest modulus; a return that fails (the walker fell) ends a run.
+
+    Returns
+    -------
+    list of dict
+        Per kick: ``kick``; ``amplitude`` of every iterate in the critical eigenspace (the
+        coordinate of its deviation from the orbit along the critical eigenvector, complex,
+        stored as (re, im)); ``fell``; the section ``points`` of the last ``keep`` iterates.
+    """
     mu, V = orbit.multipliers, orbit.eigenvectors
     k = int(np.argmax(np.abs(mu) * (mu.imag > 1e-6)))
     project = np.linalg.inv(V)[k]
@@ -244,15 +262,56 @@ def quasiperiodic_gait(past: float = 1e-5, kicks=(2e-3, 4.5e-3), iterates: int =
             amplitude.append(complex(project @ (z - orbit.z)))
             points.append(z)
             try:
-                z = half(z)
+                z = fmap(z, p or None)
             except WalkerlabError:
                 fell = True
                 break
         runs.append(dict(kick=kick, amplitude=[[a.real, a.imag] for a in amplitude], fell=fell,
                          points=points[-keep:]))
-    return dict(found=True, gamma=branch["gamma"], hip_half_width=float(hip), ns_parameter=hip_ns,
-                ns_angle=neimark_sacker_angle(stored_complex(ns[0]["multipliers"])), orbit=orbit.z,
-                multipliers=mu, runs=runs, coordinates=[half.system.states[i] for i in half.free])
+    return runs
+
+
+def limping_neimark_sacker(past: float = 2e-6, kicks=(3e-4, 1e-3, 3e-3), iterates: int = 600,
+                           keep: int = 100) -> dict:
+    """The 2D walker's Neimark–Sacker test zero (on the default walker's limping branch,
+    ``paper1-limping-branch``, a few 1e-6 rad of slope from a fold): the stride map iterated
+    from the limping gait kicked by each of ``kicks`` along the real part of the critical
+    eigenvector (``_kicked_runs``), ``past`` rad of slope from the test zero on each side.
+
+    A supercritical bifurcation gives an attracting invariant curve on the side where the
+    gait is unstable (the iterates from a small kick settle at a finite amplitude); a
+    subcritical one an unstable curve around the stable gait on the other side (small kicks
+    decay, larger ones grow), and nothing attracting on the unstable side.
+
+    Returns
+    -------
+    dict
+        ``found``; ``ns_parameter``, ``ns_angle`` (rad, stride map), ``fold`` (the nearest
+        fold's slope); ``sides``: ``"unstable"`` and ``"stable"``, each with its ``gamma``,
+        ``orbit``, ``multipliers`` and ``runs`` (as ``_kicked_runs`` returns them).
+    """
+    lb = run("paper1-limping-branch")
+    branches = [b for b in lb.get("branches", []) if "failed" not in b]
+    found = [(br, b) for br in branches for b in br["bifurcations"] if b["kind"] == "neimark_sacker"]
+    if not found:
+        return dict(found=False, reason="no Neimark-Sacker test zero on the limping branches")
+    branch, ns = found[0]
+    gamma_ns = ns["parameter"]
+    lam = np.asarray(branch["parameter_values"])
+    nearest = min(range(lam.size), key=lambda k: abs(lam[k] - gamma_ns))
+    unstable_side = np.sign(lam[nearest] - gamma_ns) * (1.0 if not branch["stable"][nearest] else -1.0)
+    folds = [b["parameter"] for b in branch["bifurcations"] if b["kind"] == "fold"]
+    _, half, _ = _symmetric_start({})
+    fmap = iterated_map(half, 2)
+    sides = {}
+    for name, sign in (("unstable", unstable_side), ("stable", -unstable_side)):
+        p = {"gamma": float(gamma_ns + sign * past)}
+        orbit = find_periodic_orbit(fmap, np.asarray(ns["z"]), p=p)
+        sides[name] = dict(gamma=p["gamma"], orbit=orbit.z, multipliers=orbit.multipliers,
+                           runs=_kicked_runs(fmap, orbit, p, kicks, iterates, keep))
+    return dict(found=True, ns_parameter=gamma_ns,
+                ns_angle=neimark_sacker_angle(stored_complex(ns["multipliers"])),
+                fold=min(folds, key=lambda g: abs(g - gamma_ns)) if folds else None, sides=sides)
 
 
 def hip_track(strides: int = 2) -> dict:
@@ -914,13 +973,15 @@ STUDY_HELPERS = {"symmetric_branches": (_symmetric_start,),
                  "knee_scan": (_natural_steps, _limping_start, _symmetric_start),
                  "neimark_sacker_slope": (_natural_steps, _toe_line_gait),
                  "neimark_sacker_hip": (_natural_steps, _toe_line_gait),
-                 "quasiperiodic_gait": (_genuine_neimark_sacker,),
+                 "quasiperiodic_gait": (_genuine_neimark_sacker, _kicked_runs),
+                 "limping_neimark_sacker": (_symmetric_start, _kicked_runs),
                  "soft_knee_grazing": (_iterate_past,),
                  "grazing_variants": (_iterate_past, _natural_steps, _variant_values,
                                       variant_label, _lowest_in_swing)}
 
 #: the studies whose stored results a study loads (their full keys are part of its digest)
 STUDY_UPSTREAM = {"quasiperiodic_gait": ("paper1-neimark-sacker-hip",),
+                  "limping_neimark_sacker": ("paper1-limping-branch",),
                   "grazing_variants": ("paper1-soft-knee-grazing",)}
 
 #: name -> (function, default inputs) of every cached study of the chapter
@@ -935,6 +996,7 @@ STUDIES = {
     "paper1-neimark-sacker-slope": (neimark_sacker_slope, {}),
     "paper1-neimark-sacker-hip": (neimark_sacker_hip, {}),
     "paper1-quasiperiodic": (quasiperiodic_gait, {}),
+    "paper1-limping-neimark-sacker": (limping_neimark_sacker, {}),
     "paper1-classification": (gait_classification, {}),
     "paper1-soft-knee-grazing": (soft_knee_grazing, {}),
     "paper1-grazing-variants": (grazing_variants, {}),
