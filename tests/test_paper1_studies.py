@@ -214,26 +214,55 @@ def test_the_neimark_sacker_points_and_the_invariant_curve_are_recomputed():
 
 def test_the_2d_neimark_sacker_runs_are_iterates_of_the_live_stride_map():
     """The 2D walker's test zero: on the side the study calls unstable the gait's complex
-    pair is outside the unit circle, on the other inside, and the stored section points of
-    each run are iterates of the live stride map at that side's slope."""
+    pair is outside the unit circle, on the other inside, the two sides lie on either side
+    of the test zero, and the stored section points of each run are iterates of the live
+    stride map at that side's slope (and a run that ended fails on its last point)."""
     from walkerlab.analysis.continuation import iterated_map
     from walkerlab.results import stored_complex
     st = paper1.run("paper1-limping-neimark-sacker")
     assert st["found"] and 0.0 < st["ns_angle"] < np.pi
     rec = load_gait("2d_symmetric")
     fmap = iterated_map(stride_map(walker_2d(), symmetric=True, reference=np.array(rec.x)), 2)
+    offsets = []
     for side, outside in (("unstable", True), ("stable", False)):
         d = st["sides"][side]
         mu = stored_complex(d["multipliers"])
         pair = np.abs(mu[np.abs(mu.imag) > 1e-6])
         assert pair.size == 2 and bool(np.all(pair > 1.0)) == outside
-        assert abs(d["gamma"] - st["ns_parameter"]) < 1e-5
+        offsets.append(d["gamma"] - st["ns_parameter"])
+        p = {"gamma": d["gamma"]}
         run = d["runs"][0]
         pts = np.array(run["points"])
-        # the last point of a run that fell is the one whose stride fell
-        pts = pts[-4:-1] if run["fell"] else pts[:3]
-        for k in range(1, len(pts)):
-            assert np.max(np.abs(fmap(pts[k - 1], {"gamma": d["gamma"]}) - pts[k])) < 1e-9
+        assert len(pts) >= 4
+        if run["ended"]:
+            with pytest.raises(wl.WalkerlabError):
+                fmap(pts[-1], p)
+            pts = pts[-4:-1]
+        for k in range(1, 3):
+            assert np.max(np.abs(fmap(pts[k - 1], p) - pts[k])) < 1e-9
+    assert offsets[0] * offsets[1] < 0 and max(map(abs, offsets)) < 1e-5
+
+
+def test_fold_i_against_knee_is_a_fold_and_a_stop_is_at_a_touchdown():
+    """``paper1-fold-against-knee``: the stiffest knee's stored fold is a fold of the live half
+    map (a multiplier +1, the gait a fixed point), and the softest knee's branch, which has
+    no fold, ends at a gait whose half stride has a touchdown within a microsecond of its
+    section."""
+    st = paper1.run("paper1-fold-against-knee")
+    rows = [r for r in st["rows"] if "failed" not in r]
+    stiff, soft = rows[0], rows[-1]
+    (fold,) = [b for b in stiff["branch"]["bifurcations"] if b["kind"] == "fold"]
+    _, half, _ = paper1._symmetric_start({"k_knee": stiff["k_knee"]})
+    z = np.array(fold["z"])
+    ev = half.evaluate(z, p={"gamma": fold["parameter"]}, jacobian=True)
+    assert np.max(np.abs(ev.image - z)) < 1e-8
+    assert np.min(np.abs(np.linalg.eigvals(ev.jacobian) - 1.0)) < 1e-3
+    assert not soft["folds"] and soft["event_gap"] < 1e-6
+    _, half, _ = paper1._symmetric_start({"k_knee": soft["k_knee"]})
+    last = np.array(soft["branch"]["z"][-1])
+    tr = half.evaluate(last, p={"gamma": soft["end_gamma"]}).extra["trajectory"]
+    touchdowns = [e.t for e in list(tr.events)[:-1] if e.name.startswith("touchdown")]
+    assert min(min(tr.t - t, t - tr.t0) for t in touchdowns) < 1e-6
 
 
 def test_a_scuff_shallower_than_the_event_tolerance_still_ends_in_a_liftoff():

@@ -26,9 +26,10 @@ from . import code_digest, compute_studies, constants_of, run_study, study_main,
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
            "hip_width_branch", "neimark_sacker_slope", "neimark_sacker_hip",
-           "quasiperiodic_gait", "limping_neimark_sacker", "hip_track", "gait_classification", "soft_knee_grazing",
-           "grazing_variants", "GRAZING_VARIANTS", "variant_label", "symmetry_breaking",
-           "period_doubling", "knee_scan", "grazing_correction", "STUDIES", "compute_all"]
+           "quasiperiodic_gait", "limping_neimark_sacker", "hip_track", "gait_classification",
+           "soft_knee_grazing", "grazing_variants", "GRAZING_VARIANTS", "variant_label",
+           "symmetry_breaking", "period_doubling", "knee_scan", "fold_against_knee",
+           "grazing_correction", "STUDIES", "compute_all"]
 
 #: the stored reference gaits (``data/gaits``) the studies start from
 GAITS = ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line")
@@ -235,39 +236,68 @@ def quasiperiodic_gait(past: float = 1e-5, kicks=(2e-3, 4.5e-3), iterates: int =
     orbit = find_periodic_orbit(half, np.asarray(ns[0]["z"]), p=p)
     return dict(found=True, gamma=branch["gamma"], hip_half_width=float(hip), ns_parameter=hip_ns,
                 ns_angle=neimark_sacker_angle(stored_complex(ns[0]["multipliers"])), orbit=orbit.z,
-                multipliers=orbit.multipliers, runs=_kicked_runs(half, orbit, {}, kicks, iterates, keep),
+                multipliers=orbit.multipliers,
+                runs=_kicked_runs(half, orbit, None, kicks, iterates, keep),
                 coordinates=[half.system.states[i] for i in half.free])
 
 
-def _kicked_runs(fmap, orbit, p: dict, kicks, iterates: int, keep: int) -> list:
+def _kicked_runs(fmap, orbit, p: dict | None, kicks, iterates: int, keep: int) -> list:
     """``fmap`` (at parameters ``p``) iterated up to ``iterates`` times from ``orbit`` kicked
     by each of ``kicks`` along the real part of the eigenvector of its complex multiplier of
-    largest modulus; a return that fails (the walker fell) ends a run.
+    largest modulus; a return that fails (the walker fell, or left the section's domain)
+    ends a run.
+
+    Parameters
+    ----------
+    fmap : Map
+        The return map (one iterate: one return to its section).
+    orbit : PeriodicOrbit
+        A fixed point of ``fmap`` with a complex pair of multipliers.
+    p : dict or None
+        Parameter values of the iterates (None: the map's own).
+    kicks : sequence of float
+        Sizes of the start's deviation from the orbit, in the map's coordinates (mixed units:
+        rad, m, rad/s, m/s), along the unit real part of the critical eigenvector.
+    iterates, keep : int
+        Most iterates per run; how many of the last section points to keep.
 
     Returns
     -------
     list of dict
         Per kick: ``kick``; ``amplitude`` of every iterate in the critical eigenspace (the
         coordinate of its deviation from the orbit along the critical eigenvector, complex,
-        stored as (re, im)); ``fell``; the section ``points`` of the last ``keep`` iterates.
+        stored as (re, im); a kick ``k`` starts at ``|a|`` of about ``k`` times the
+        eigenvector's weight, not at ``k``); ``ended`` (a return failed), ``fell`` (that
+        return has the model's ``fall`` event), ``error`` (its message, or None); the section
+        ``points`` of the last ``keep`` iterates, the last of them the one whose return
+        failed if the run ``ended``.
+
+    Raises
+    ------
+    ModelError
+        ``orbit`` has no complex multiplier.
     """
     mu, V = orbit.multipliers, orbit.eigenvectors
+    if not np.any(mu.imag > 1e-6):
+        raise ModelError(f"no complex multiplier to kick along (multipliers {np.round(mu, 4)})")
     k = int(np.argmax(np.abs(mu) * (mu.imag > 1e-6)))
     project = np.linalg.inv(V)[k]
     v = np.real(V[:, k]) / np.linalg.norm(np.real(V[:, k]))
     runs = []
     for kick in kicks:
-        z, amplitude, points, fell = orbit.z + kick * v, [], [], False
+        z, amplitude, points, error, fell = orbit.z + kick * v, [], [], None, False
         for _ in range(iterates):
             amplitude.append(complex(project @ (z - orbit.z)))
             points.append(z)
             try:
-                z = fmap(z, p or None)
-            except WalkerlabError:
-                fell = True
+                z = fmap(z, p)
+            except WalkerlabError as exc:
+                error = str(exc)[:200]
+                failed = getattr(exc, "trajectory", None)
+                fell = failed is not None and bool(failed.occurrences.get("fall", 0))
                 break
-        runs.append(dict(kick=kick, amplitude=[[a.real, a.imag] for a in amplitude], fell=fell,
-                         points=points[-keep:]))
+        runs.append(dict(kick=kick, amplitude=[[a.real, a.imag] for a in amplitude],
+                         ended=error is not None, fell=fell, error=error, points=points[-keep:]))
     return runs
 
 
@@ -280,35 +310,57 @@ def limping_neimark_sacker(past: float = 2e-6, kicks=(3e-4, 1e-3, 3e-3), iterate
 
     A supercritical bifurcation gives an attracting invariant curve on the side where the
     gait is unstable (the iterates from a small kick settle at a finite amplitude); a
-    subcritical one an unstable curve around the stable gait on the other side (small kicks
-    decay, larger ones grow), and nothing attracting on the unstable side.
+    subcritical one an unstable curve around the stable gait on the other side, and nothing
+    attracting on the unstable side. Iterates at one distance from the test zero can show
+    that no attracting curve is found there, not the sign of the normal-form coefficient.
+
+    Parameters
+    ----------
+    past : float
+        Distance in slope (rad) from the test zero on each side.
+    kicks : sequence of float
+        As in ``_kicked_runs``.
+    iterates, keep : int
+        Most strides per run; section points kept per run.
 
     Returns
     -------
     dict
-        ``found``; ``ns_parameter``, ``ns_angle`` (rad, stride map), ``fold`` (the nearest
-        fold's slope); ``sides``: ``"unstable"`` and ``"stable"``, each with its ``gamma``,
-        ``orbit``, ``multipliers`` and ``runs`` (as ``_kicked_runs`` returns them).
+        ``found``; ``ns_parameter`` (rad of slope), ``ns_angle`` (rad, stride map), ``fold``
+        (the nearest fold's slope, rad, or None); ``sides``: ``"unstable"`` and ``"stable"``
+        (the gait's complex pair outside and inside the unit circle there), each with its
+        ``gamma``, ``orbit``, ``multipliers`` and ``runs`` (as ``_kicked_runs`` returns them).
+
+    Raises
+    ------
+    ModelError
+        The complex pair is not outside the unit circle on one side and inside on the other.
     """
     lb = run("paper1-limping-branch")
     branches = [b for b in lb.get("branches", []) if "failed" not in b]
-    found = [(br, b) for br in branches for b in br["bifurcations"] if b["kind"] == "neimark_sacker"]
-    if not found:
-        return dict(found=False, reason="no Neimark-Sacker test zero on the limping branches")
-    branch, ns = found[0]
+    zeros = [(br, b) for br in branches for b in _genuine_neimark_sacker(br["bifurcations"])]
+    if not zeros:
+        return dict(found=False, reason="no Neimark-Sacker point away from the strong "
+                                        "resonances on the limping branches")
+    branch, ns = zeros[0]
     gamma_ns = ns["parameter"]
-    lam = np.asarray(branch["parameter_values"])
-    nearest = min(range(lam.size), key=lambda k: abs(lam[k] - gamma_ns))
-    unstable_side = np.sign(lam[nearest] - gamma_ns) * (1.0 if not branch["stable"][nearest] else -1.0)
     folds = [b["parameter"] for b in branch["bifurcations"] if b["kind"] == "fold"]
-    _, half, _ = _symmetric_start({})
+    # the default walker: the upstream study's branches are of it (its default inputs)
+    half = stride_map(walker_2d(), symmetric=True, reference=np.array(load_gait("2d_symmetric").x))
     fmap = iterated_map(half, 2)
-    sides = {}
-    for name, sign in (("unstable", unstable_side), ("stable", -unstable_side)):
+    found = {}
+    for sign in (-1.0, 1.0):
         p = {"gamma": float(gamma_ns + sign * past)}
         orbit = find_periodic_orbit(fmap, np.asarray(ns["z"]), p=p)
-        sides[name] = dict(gamma=p["gamma"], orbit=orbit.z, multipliers=orbit.multipliers,
-                           runs=_kicked_runs(fmap, orbit, p, kicks, iterates, keep))
+        pair = np.abs(orbit.multipliers[np.abs(orbit.multipliers.imag) > 1e-6])
+        side = "unstable" if pair.size and np.all(pair > 1.0) else "stable"
+        found[side] = (p, orbit)
+    if len(found) != 2:
+        raise ModelError(f"the complex pair is on the same side of the unit circle at "
+                         f"{gamma_ns:.7f} +- {past:g}: give a larger 'past'")
+    sides = {name: dict(gamma=p["gamma"], orbit=orbit.z, multipliers=orbit.multipliers,
+                        runs=_kicked_runs(fmap, orbit, p, kicks, iterates, keep))
+             for name, (p, orbit) in ((n, found[n]) for n in ("unstable", "stable"))}
     return dict(found=True, ns_parameter=gamma_ns,
                 ns_angle=neimark_sacker_angle(stored_complex(ns["multipliers"])),
                 fold=min(folds, key=lambda g: abs(g - gamma_ns)) if folds else None, sides=sides)
@@ -854,6 +906,56 @@ def knee_scan(knees=(800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0),
     return dict(rows=rows)
 
 
+def fold_against_knee(knees=(5000.0, 3000.0, 2000.0, 1500.0, 1000.0, 600.0),
+                      gamma_max: float = 0.13, max_points: int = 40) -> dict:
+    """Where fold I of the symmetric gaits goes as the knee softens: for each knee stiffness
+    the symmetric gait (Newton from the stored one at γ = 0.06) continued up in slope on the
+    half map, to ``gamma_max`` or until the continuation stops.
+
+    At the branch's last point (where the continuation stopped, after a fold too) the half
+    stride is simulated once more, and the event nearest to its section (at either end of the
+    half stride, other than the section itself) is kept with its distance in time: a section
+    that coincides with a force switch (a touchdown, whose damper makes the contact force
+    jump) may make the half map nonsmooth there, which could stop the continuation.
+
+    Parameters
+    ----------
+    knees : sequence of float
+        Knee stop stiffnesses (N m/rad), stiff to soft.
+    gamma_max : float
+        Highest slope (rad) of the continuation.
+    max_points : int
+        Most branch points per knee.
+
+    Returns
+    -------
+    dict
+        ``rows``: per knee ``k_knee``, ``branch`` (branch record), ``folds`` (slopes, rad),
+        ``end_gamma`` (the last point's slope, rad), ``nearest_event`` (its name) and
+        ``event_gap`` (s); or ``k_knee`` and ``failed`` (the message) where the start or the
+        continuation failed.
+    """
+    rows = []
+    for k in knees:
+        try:
+            _, half, orbit = _symmetric_start({"k_knee": k})
+            rec = continuation(half, orbit, "gamma", direction=1, max_points=max_points,
+                               bounds=(0.03, gamma_max), **BRANCH_OPTIONS).to_record()
+            end = float(rec.parameter_values[-1])
+            tr = half.evaluate(rec.z[-1], p={"gamma": end}).extra["trajectory"]
+        except WalkerlabError as exc:
+            rows.append(dict(k_knee=k, failed=str(exc)[:300]))
+            continue
+        events = list(tr.events)[:-1]                 # the last one is the section itself
+        gaps = [min(tr.t - e.t, e.t - tr.t0) for e in events]
+        near = int(np.argmin(gaps)) if gaps else None
+        rows.append(dict(k_knee=k, branch=rec.as_dict(), end_gamma=end,
+                         folds=[b["parameter"] for b in rec.bifurcations if b["kind"] == "fold"],
+                         nearest_event=None if near is None else events[near].name,
+                         event_gap=None if near is None else float(gaps[near])))
+    return dict(rows=rows)
+
+
 def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 2e-6),
                        tol: float = 1e-13, spacing: float = 2e-8) -> dict:
     """The order of the stride map's correction past grazing, measured on the soft-knee
@@ -971,10 +1073,11 @@ STUDY_HELPERS = {"symmetric_branches": (_symmetric_start,),
                  "limping_branch": (_symmetric_start,),
                  "period_doubling": (_natural_steps, _limping_start, _second_flip),
                  "knee_scan": (_natural_steps, _limping_start, _symmetric_start),
+                 "fold_against_knee": (_symmetric_start,),
                  "neimark_sacker_slope": (_natural_steps, _toe_line_gait),
                  "neimark_sacker_hip": (_natural_steps, _toe_line_gait),
                  "quasiperiodic_gait": (_genuine_neimark_sacker, _kicked_runs),
-                 "limping_neimark_sacker": (_symmetric_start, _kicked_runs),
+                 "limping_neimark_sacker": (_genuine_neimark_sacker, _kicked_runs),
                  "soft_knee_grazing": (_iterate_past,),
                  "grazing_variants": (_iterate_past, _natural_steps, _variant_values,
                                       variant_label, _lowest_in_swing)}
@@ -1006,6 +1109,7 @@ STUDIES = {
     "paper1-symmetric-branches-knee-600": (symmetric_branches, {"parameters": {"k_knee": 600.0},
                                                                 "gamma_max": 0.12}),
     "paper1-knee-scan": (knee_scan, {}),
+    "paper1-fold-against-knee": (fold_against_knee, {}),
 }
 
 
