@@ -265,6 +265,17 @@ def test_fold_i_against_knee_is_a_fold_and_a_stop_is_at_a_touchdown():
     assert min(min(tr.t - t, t - tr.t0) for t in touchdowns) < 1e-6
 
 
+def test_where_the_knee_1000_branch_stops_the_half_map_jumps_in_an_anchor():
+    """``map_across_stop``: a step of slope across the stop moves the landing foot's anchor
+    coordinate by far more than the same step on either side does; an unknown knee is
+    refused."""
+    mas = paper1.map_across_stop(1000.0)
+    assert mas["coordinate"].startswith("a_")
+    assert abs(mas["across"]) > 100 * max(abs(mas["below"]), abs(mas["above"]))
+    with pytest.raises(wl.ModelError, match="no branch with k_knee=123"):
+        paper1.map_across_stop(123.0)
+
+
 def test_a_scuff_shallower_than_the_event_tolerance_still_ends_in_a_liftoff():
     """The soft-knee walker's grazing gait, one stride at slopes just past grazing: the
     first slope offset at which the stride scuffs (located by bisection to 1e-10 rad) gives

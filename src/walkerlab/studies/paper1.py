@@ -29,7 +29,7 @@ __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxatio
            "quasiperiodic_gait", "limping_neimark_sacker", "hip_track", "gait_classification",
            "soft_knee_grazing", "grazing_variants", "GRAZING_VARIANTS", "variant_label",
            "symmetry_breaking", "period_doubling", "knee_scan", "fold_against_knee",
-           "grazing_correction", "STUDIES", "compute_all"]
+           "map_across_stop", "grazing_correction", "STUDIES", "compute_all"]
 
 #: the stored reference gaits (``data/gaits``) the studies start from
 GAITS = ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line")
@@ -348,19 +348,17 @@ def limping_neimark_sacker(past: float = 2e-6, kicks=(3e-4, 1e-3, 3e-3), iterate
     # the default walker: the upstream study's branches are of it (its default inputs)
     half = stride_map(walker_2d(), symmetric=True, reference=np.array(load_gait("2d_symmetric").x))
     fmap = iterated_map(half, 2)
-    found = {}
+    sides = {}
     for sign in (-1.0, 1.0):
         p = {"gamma": float(gamma_ns + sign * past)}
         orbit = find_periodic_orbit(fmap, np.asarray(ns["z"]), p=p)
         pair = np.abs(orbit.multipliers[np.abs(orbit.multipliers.imag) > 1e-6])
         side = "unstable" if pair.size and np.all(pair > 1.0) else "stable"
-        found[side] = (p, orbit)
-    if len(found) != 2:
+        sides[side] = dict(gamma=p["gamma"], orbit=orbit.z, multipliers=orbit.multipliers,
+                           runs=_kicked_runs(fmap, orbit, p, kicks, iterates, keep))
+    if len(sides) != 2:
         raise ModelError(f"the complex pair is on the same side of the unit circle at "
                          f"{gamma_ns:.7f} +- {past:g}: give a larger 'past'")
-    sides = {name: dict(gamma=p["gamma"], orbit=orbit.z, multipliers=orbit.multipliers,
-                        runs=_kicked_runs(fmap, orbit, p, kicks, iterates, keep))
-             for name, (p, orbit) in ((n, found[n]) for n in ("unstable", "stable"))}
     return dict(found=True, ns_parameter=gamma_ns,
                 ns_angle=neimark_sacker_angle(stored_complex(ns["multipliers"])),
                 fold=min(folds, key=lambda g: abs(g - gamma_ns)) if folds else None, sides=sides)
@@ -954,6 +952,47 @@ def fold_against_knee(knees=(5000.0, 3000.0, 2000.0, 1500.0, 1000.0, 600.0),
                          nearest_event=None if near is None else events[near].name,
                          event_gap=None if near is None else float(gaps[near])))
     return dict(rows=rows)
+
+
+def map_across_stop(k_knee: float = 1000.0, step: float = 1e-7) -> dict:
+    """The half map of the ``paper1-fold-against-knee`` branch of knee stiffness ``k_knee``
+    (N m/rad), at that branch's last gait, evaluated at four slopes ``step`` rad apart around
+    the slope where the continuation stopped (two below, two above): a jump of the map shows
+    as one step across the stop that moves a coordinate much more than the steps on either
+    side; a corner as the other coordinates changing at different rates on the two sides.
+    Computed live (three map evaluations).
+
+    Returns
+    -------
+    dict
+        ``k_knee``, ``gamma`` (the stop, rad), ``step``; ``coordinate`` (the one whose step
+        across the stop departs most from the mean of the steps on either side), its steps
+        ``across``, ``below`` and ``above``; ``rate_below`` and ``rate_above`` (largest
+        change of the other coordinates per rad of slope on each side).
+
+    Raises
+    ------
+    ModelError
+        No branch of that knee stiffness in the stored study.
+    """
+    rows = [r for r in run("paper1-fold-against-knee")["rows"]
+            if r["k_knee"] == k_knee and "failed" not in r]
+    if not rows:
+        raise ModelError(f"paper1-fold-against-knee has no branch with k_knee={k_knee:g}")
+    row = rows[0]
+    half = stride_map(walker_2d(k_knee=k_knee), symmetric=True,
+                      reference=np.array(load_gait("2d_symmetric").x))
+    z = np.asarray(row["branch"]["z"][-1])
+    img = {k: half.evaluate(z, p={"gamma": row["end_gamma"] + k * step}).image
+           for k in (-1.5, -0.5, 0.5, 1.5)}
+    below, across, above = img[-0.5] - img[-1.5], img[0.5] - img[-0.5], img[1.5] - img[0.5]
+    a = int(np.argmax(np.abs(across - 0.5 * (below + above))))
+    others = np.arange(across.size) != a
+    return dict(k_knee=k_knee, gamma=row["end_gamma"], step=step,
+                coordinate=half.coordinate_names[a], across=float(across[a]),
+                below=float(below[a]), above=float(above[a]),
+                rate_below=float(np.max(np.abs(below[others])) / step),
+                rate_above=float(np.max(np.abs(above[others])) / step))
 
 
 def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 2e-6),
