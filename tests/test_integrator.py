@@ -106,6 +106,38 @@ SOFT_GROUND = wl.HybridSystem("soft_ground", ("x", "v"), {"scale": 1.0},
 
 
 @K.rhs_kernel
+def _rising_rhs(x, s, p, out):          # a constant upward acceleration p0; x2 drifts at 1/s
+    out[0] = x[1]
+    out[1] = p[0]
+    out[2] = 1.0
+
+
+@K.events_kernel
+def _rounded_height(x, s, p, out):      # the height through terms that cancel exactly in
+    y = ((x[0] + x[2]) + p[1] * x[2]) - (1.0 + p[1]) * x[2]   # exact arithmetic: its
+    out[0] = y if s[0] == 0 else np.nan                     # rounding error varies with x2,
+    out[1] = x[1] if s[0] == 1 and p[2] > 0 else np.nan     # as a walker's foot height does
+    out[2] = y if s[0] != 0 else np.nan
+
+
+@K.reset_kernel
+def _contact_phase(i, x, s, p, xo, so):  # touchdown: compressing (1); rebound: 2; liftoff: air
+    xo[:] = x
+    so[0] = 1 if i == 0 else (2 if i == 1 else 0)
+
+
+# a foot point that dips into the ground along a parabola and comes out again, with a
+# height whose rounding error is about 1e-16 m and changes from one evaluation to the next;
+# with ``rebound`` > 0 the turn from compression to rebound is an event too (as in a walker)
+ROUNDED_DIP = wl.HybridSystem("rounded_dip", ("x", "v", "drift"),
+                              {"accel": 100.0, "lever": 2.7, "rebound": 0.0},
+                              [wl.Event("touchdown", -1), wl.Event("rebound", +1),
+                               wl.Event("liftoff", +1)],
+                              _rising_rhs, _rounded_height, _contact_phase,
+                              discrete={"contact": 0})
+
+
+@K.rhs_kernel
 def _blowup_rhs(x, s, p, out):          # x' = x^2: x(t) = 1/(1 - t) from x(0) = 1
     out[0] = x[0] * x[0]
 
@@ -234,6 +266,75 @@ def test_a_pending_guard_given_on_its_pre_crossing_side_is_armed_at_the_start():
     assert len(wl.integrate(SOFT_GROUND, x0, 0.01).events) == 0
     tr = wl.integrate(SOFT_GROUND, x0, 0.01, armed=[2, 0])
     assert tr.events.sequence()[:1] == ["touchdown"] and abs(tr.events.t[0] - 1e-12) < 1e-15
+
+
+def _rounded_dips():
+    """Touchdown speed 1e-3 m/s from above, upward acceleration 100 m/s², deepest point
+    3e-11 to 4e-10 m (below and above event_tol), at 100 values of the height's rounding
+    pattern each; with the expected contact time 2 sqrt(2 a depth) / a."""
+    a, v0 = 100.0, -1e-3
+    for depth in (3e-11, 1e-10, 2e-10, 4e-10):
+        for k in range(100):
+            x0 = [v0 * v0 / (2 * a) - depth, v0, 0.3 + 0.0037 * k]
+            yield x0, 2.0 * math.sqrt(2.0 * a * depth) / a
+
+
+@pytest.mark.parametrize("rebound", [0.0, 1.0])
+def test_a_pending_guard_reset_to_the_rounding_level_does_not_fire_on_its_noise(rebound):
+    """Right after the touchdown the liftoff guard lies about 1e-16 from zero and moves
+    deeper. Armed there, a crossing refined from that point could converge to a root of the
+    rounding error 1e-15 s after the touchdown (the previous rule did so in 5 of these 400
+    dips on the development machine, 2026-12-23). It must fire at the dip's real end,
+    whether the dip is shallower than event_tol or not, and whether or not a rebound event
+    (at which the guard is within event_tol and at rest) comes first; a run split at the
+    touchdown must agree."""
+    p = {"rebound": rebound}
+    expected = ["touchdown", "rebound", "liftoff"] if rebound else ["touchdown", "liftoff"]
+    for x0, contact in _rounded_dips():
+        tr = wl.integrate(ROUNDED_DIP, x0, 0.01, p=p)
+        assert tr.events.sequence() == expected, x0
+        assert abs(tr.events.t[-1] - tr.events.t[0] - contact) < 1e-9, x0
+    for x0, _ in list(_rounded_dips())[::50]:
+        whole = wl.integrate(ROUNDED_DIP, x0, 0.01, p=p)
+        a = wl.integrate(ROUNDED_DIP, x0, 0.01, p=p, terminal="touchdown")
+        assert a.armed[2] == 2                           # pending, not yet armed
+        b = wl.integrate(ROUNDED_DIP, a.x, (a.t, 0.01), s0=a.s, p=p, armed=a.armed)
+        assert b.events.sequence() == expected[1:]
+        # the guard's rounding error (1e-16 m) over its rate (from 8e-5 m/s) leaves its root
+        # defined to about 1e-12 s; a lost hold would fire about 1e-15 s after the start
+        assert np.allclose(b.events.t, whole.events.t[1:], rtol=0, atol=1e-10)
+
+
+def test_a_held_pending_guard_crossing_unseen_still_fires():
+    """With detect_extrema off the excursion inside a sample sub-interval is not searched
+    for. A liftoff guard held below zero after its touchdown that ends the first
+    sub-interval past zero is then refined from the sub-interval's start, as the earlier
+    rule did (it may land on the rounding error, as documented): the contact still ends.
+    (One reset to exactly zero is not pending-armed at all and is missed with extrema off,
+    by either rule.) Touchdown speeds vary so that the touchdowns fall at various points of
+    the steps; steps of at most 4e-5 s against a contact of 9e-6 s."""
+    a, depth, held = 100.0, 1e-9, 0
+    for k in range(100):
+        v0 = -1e-3 * (1 + 0.0013 * k)
+        x0 = [v0 * v0 / (2 * a) - depth, v0, 0.3]
+        tr = wl.integrate(ROUNDED_DIP, x0, 0.001, detect_extrema=False, max_step=4e-5)
+        e = tr.events
+        assert e.sequence()[:1] == ["touchdown"], x0
+        if ROUNDED_DIP.h(e.x_after[0], e.s_after[0])[2] < 0.0:
+            held += 1
+            assert e.sequence() == ["touchdown", "liftoff"], x0
+    assert held >= 1
+
+
+def test_a_held_pending_guard_does_not_fire_inside_its_blanking():
+    """Given as pending in contact, 1e-12 above zero and moving down, the liftoff guard
+    dips and comes back up 2e-5 s later; blanked until 2e-10 s past that root, it must not
+    fire before the blanking ends (a search from a sub-interval straddling it did)."""
+    a, v0, x00 = 100.0, -1e-3, 1e-12
+    root = (-v0 + math.sqrt(v0 * v0 - 2 * a * x00)) / a
+    tr = wl.integrate(ROUNDED_DIP, [x00, v0, 0.3], 4e-5, s0=[1], armed=[0, 0, 2],
+                      blank={"liftoff": root + 2e-10}, max_step=1e-6)
+    assert np.all(tr.events.t >= root + 2e-10)
 
 
 def test_bad_arming_codes_are_model_errors():

@@ -28,14 +28,25 @@ Algorithm
   does not re-trigger. An event with a direction that *another* event's reset made defined
   or moved by more than ``event_tol`` (a contact's liftoff guard at its touchdown) is
   *pending*: it arms as soon as it is on the side it crosses from by any amount, so that a
-  contact shallower than ``event_tol`` still ends. A pending event keeps that flag while
-  its function is undefined (NaN). Caveat: a pending guard has no noise band; a reset
-  leaves it about one rounding error on its pre-crossing side, so at a tangency (guard and
-  its rate both near zero) a noise-sized excursion can fire it.
+  contact shallower than ``event_tol`` still ends. Except at the reset that makes it
+  pending: if it lies within ``event_tol`` of zero there and its guard moves deeper into
+  that side (its rate from two event evaluations 1e-7 s ahead of and behind the state
+  along the flow), it is *held*: it arms when the scan sees it on that side at the end of
+  a sample sub-interval, or at a later event instant where it is deeper than
+  ``event_tol`` or no longer moving deeper. A held event that ends a sub-interval past its
+  guard is searched for its excursion's extremum (to ``event_tol`` deep), and the
+  crossing is refined from there. Such a reset leaves the guard about one rounding error
+  from zero, and a crossing refined from there can converge to a root of the rounding
+  error beside the bracket's end (a liftoff 1e-14 s after its touchdown). A pending event
+  keeps its flag while its function is undefined (NaN). Caveats: a held event whose
+  search finds no point past zero (or with ``detect_extrema`` off, where no search is
+  made) has its crossing refined from the sub-interval's start, as before; a guard at
+  rest at its zero (rate below the rounding level of the 2e-7 s difference) is armed at
+  any depth; a held event is not searched in a sub-interval that starts in its blanking.
 * Continuing a run: the arming state can be passed in (``armed0``: 1 armed, 0 disarmed,
   2 pending, −1 by the rule above) and is returned, so that a run split into pieces
   detects exactly the events of the unsplit run. A pending event given on its
-  pre-crossing side is armed at the start, as it would be after a reset.
+  pre-crossing side is armed at the start by the same rule, as it would be after a reset.
 * Blanking: an event can be ignored until a given time (``blank_until``), e.g. a Poincaré
   section right after the start on it; after that it arms by the rule above.
 * Zeno: more than ``zeno_count`` consecutive events, each less than ``zeno_dt`` after the
@@ -306,6 +317,34 @@ def _save_step(st_t, st_x, st_s, nst, t, Y, s, n):
 # ----------------------------------------------------------------------------------------
 
 @nb.njit(cache=True)
+def _guard_motion(events, x, f, s, p, n, xs, h_ahead, h_behind):
+    """The event functions 1e-7 s ahead of and behind ``x`` along the vector field ``f``
+    (into ``h_ahead``, ``h_behind``): the sign of ``h_ahead - h_behind`` is the way each guard
+    is moving at ``x``."""
+    dtv = 1e-7
+    for c in range(n):
+        xs[c] = x[c] + dtv * f[c]
+    events(xs, s, p, h_ahead)
+    for c in range(n):
+        xs[c] = x[c] - dtv * f[c]
+    events(xs, s, p, h_behind)
+
+
+@nb.njit(cache=True)
+def _pending_arms(d, v, motion, etol):
+    """Whether a pending event of direction ``d`` whose guard is ``v`` and moves by
+    ``motion`` (any positive multiple of its rate) arms now: on its pre-crossing side by any
+    amount, except within ``etol`` of zero while moving deeper into that side. There it may
+    lie at the rounding level (a contact reset onto its guard), and a crossing refined from
+    there can converge to a rounding-level root next to the bracket's end; the scan arms it
+    once it is seen on that side at the end of a sub-interval or at its excursion's
+    extremum."""
+    if not d * v < 0.0:
+        return False
+    return d * v < -etol or d * motion >= 0.0
+
+
+@nb.njit(cache=True)
 def _event_at(events, kind, Dc, Y0, theta, n, s, p, xw, hw, i):
     _dense_eval(kind, Dc, Y0, theta, n, xw)
     events(xw, s, p, hw)
@@ -343,8 +382,9 @@ def _extremum(events, kind, Dc, Y0, n, s, p, xw, hw, i, sgn, ta, tb, tol, target
     """Golden-section search for the extremum of sgn*h_i on [ta, tb] (sgn=+1: maximum).
 
     Returns (θ, h) at the best point; stops early once sgn*h >= target (for a crossing
-    search target = 0, for an arming search the next float above the arming tolerance, so
-    that the early stop means sgn*h > arm_tol).
+    search target = 0, for an arming search the next float above ``event_tol``, so that
+    the early stop means sgn*h > event_tol and a crossing refined from there starts well
+    away from zero).
     """
     gr = 0.6180339887498949
     a = ta
@@ -555,12 +595,18 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
     hcur_mem = np.empty(m)
     hcur = borrowed(hcur_mem)
     hbefore = np.empty(m)
+    h_ahead_mem = np.empty(m)
+    h_ahead = borrowed(h_ahead_mem)
+    h_behind_mem = np.empty(m)
+    h_behind = borrowed(h_behind_mem)
     armed_mem = np.zeros(m, dtype=np.bool_)
     armed = borrowed(armed_mem)
     armed_scan_mem = np.zeros(m, dtype=np.bool_)
     armed_scan = borrowed(armed_scan_mem)
     pending_mem = np.zeros(m, dtype=np.bool_)      # arms on its pre-crossing side by any amount
     pending = borrowed(pending_mem)
+    held_mem = np.zeros(m, dtype=np.bool_)         # pending, held near zero (_pending_arms)
+    held = borrowed(held_mem)
     cand_theta_mem = np.empty(m)
     cand_theta = borrowed(cand_theta_mem)
     cand_flag_mem = np.zeros(m, dtype=np.bool_)
@@ -611,14 +657,17 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
     info[N_RHS] += 1
     if m > 0:
         events(Y[:n], s, p, hcur)
+        _guard_motion(events, Y[:n], K[0, :n], s, p, n, xs, h_ahead, h_behind)
         for i in range(m):
             v = hcur[i]
             if armed0[i] >= 0:
                 armed[i] = armed0[i] == ARM_ARMED and not np.isnan(v)
                 pending[i] = armed0[i] == ARM_PENDING and directions[i] != 0
-                if pending[i] and directions[i] * v < 0.0:
+                if pending[i] and _pending_arms(directions[i], v, h_ahead[i] - h_behind[i],
+                                                etol):
                     armed[i] = True             # on its pre-crossing side: armed, as after
                     pending[i] = False          # a reset
+                held[i] = pending[i] and directions[i] * v < 0.0
             elif directions[i] == 0:
                 armed[i] = abs(v) > etol
             else:
@@ -824,16 +873,24 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                         # for that excursion's extremum; beyond event_tol (a pending event:
                         # beyond zero) it arms the event
                         arm_tol = 0.0 if pending[i] else etol
+                        # a pending event held near zero (see _pending_arms) that ends this
+                        # sub-interval past its guard has had an excursion to the side it
+                        # crosses from, whether or not the sampled rates show it
+                        held_across = (held[i] and d * a < 0.0 and d * b >= 0.0
+                                       and t + ta * h >= blank_until[i])
                         if extrema:
                             for sgn in (1, -1):
                                 if d != 0 and sgn != -d:
                                     continue
-                                if not (sgn * hd[j, i] > 0.0 and sgn * hd[j + 1, i] < 0.0):
+                                if not (held_across or (sgn * hd[j, i] > 0.0
+                                                        and sgn * hd[j + 1, i] < 0.0)):
                                     continue
-                                # the search may stop once sgn*h exceeds arm_tol (strictly)
+                                # the search may stop once sgn*h exceeds event_tol (strictly):
+                                # a crossing is refined from there or from the extremum,
+                                # away from a rounding-level start
                                 tm, hm = _extremum(events, kind, Dc, Y, n, s, p, xs, hw, i, sgn,
                                                    ta, tb, tol_theta,
-                                                   np.nextafter(arm_tol, np.inf))
+                                                   np.nextafter(etol, np.inf))
                                 if sgn * hm > arm_tol:
                                     armed_scan[i] = True
                                     if -sgn * b >= 0.0:
@@ -844,6 +901,14 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                                     break
                             if cand_flag[i] or armed_scan[i]:
                                 continue
+                        if held_across:
+                            # no excursion found (extrema off, or one at the rounding level):
+                            # the crossing, refined from the sub-interval's start
+                            armed_scan[i] = True
+                            cand_theta[i] = _refine_root(events, kind, Dc, Y, n, s, p, xs, hw, i,
+                                                         d, ta, a, tb, b, tol_theta)
+                            cand_flag[i] = True
+                            continue
                         if leaving[i] and d * b > etol:
                             zeno_event = i          # came back through the guard unarmed
                         if d == 0:
@@ -927,6 +992,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
             for i in range(m):
                 hcur[i] = hs[ns, i]
                 armed[i] = armed_scan[i]
+                held[i] = False
                 if armed[i]:
                     leaving[i] = False
                     pending[i] = False
@@ -981,6 +1047,10 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                 stop = True
         info[N_EVENTS] = ne
         events(Y[:n], s, p, hcur)
+        for c in range(n):
+            xb[c] = Y[c]
+        rhs(xb, s, p, fb)
+        _guard_motion(events, xb, fb, s, p, n, xs, h_ahead, h_behind)
         for i in range(m):
             v = hcur[i]
             d = directions[i]
@@ -995,33 +1065,27 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                 else:
                     armed[i] = armed[i] or abs(v) > etol
             else:
-                # another event's reset made it defined or moved it: pending; untouched by
+                # another event's reset made it defined or moved it: pending (held near
+                # zero while moving deeper, and still held at a later instant); untouched by
                 # the resets: armed if it was at the start of the step or is on its
                 # pre-crossing side now (the scan's arming refers to the end of a
                 # sub-interval, which may lie beyond this instant)
-                if np.isnan(hbefore[i]) or abs(v - hbefore[i]) > etol:
+                if np.isnan(hbefore[i]) or abs(v - hbefore[i]) > etol or held[i]:
                     pending[i] = True
-                    armed[i] = False
-                arm_tol = 0.0 if pending[i] else etol
-                armed[i] = armed[i] or d * v < -arm_tol
+                    armed[i] = _pending_arms(d, v, h_ahead[i] - h_behind[i], etol)
+                elif pending[i]:
+                    armed[i] = d * v < 0.0
+                else:
+                    armed[i] = armed[i] or d * v < -etol
                 if armed[i]:
                     pending[i] = False
+            held[i] = pending[i] and d * v < 0.0
         # guard velocity just after the reset: an event whose motion now heads back to the
         # side it crosses from (a bounce) must arm again before it can be crossed; crossing
         # back without arming means the bounces fell below event_tol (chattering)
-        for c in range(n):
-            xb[c] = Y[c]
-        rhs(xb, s, p, fb)
-        dtv = 1e-7
-        for c in range(n):
-            xs[c] = xb[c] + dtv * fb[c]
-        events(xs, s, p, hw)
-        for c in range(n):
-            xs[c] = xb[c] - dtv * fb[c]
-        events(xs, s, p, hbefore)
         for i in range(m):
             if applied[i] and directions[i] != 0 and not armed[i]:
-                leaving[i] = directions[i] * (hw[i] - hbefore[i]) < 0.0
+                leaving[i] = directions[i] * (h_ahead[i] - h_behind[i]) < 0.0
         if save_steps:
             st_t, st_x, st_s, nst = _save_step(st_t, st_x, st_s, nst, t, Y, s, n)
         need_f0 = True
@@ -1051,7 +1115,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
             arming[i] = ARM_PENDING
     keep_alive(Y_mem, s_mem, K_mem, Ynew_mem, Ytmp_mem, Dc_mem, xs_mem, xb_mem, fb_mem, hw_mem,
                hs_mem, hd_mem, hcur_mem, armed_mem, armed_scan_mem, pending_mem,
-               cand_theta_mem, cand_flag_mem)
+               cand_theta_mem, cand_flag_mem, h_ahead_mem, h_behind_mem, held_mem)
     return (status, info, t, Y[:n].copy(), s.copy(), S, S_pre, occ,
             ev_t[:ne].copy(), ev_i[:ne].copy(), ev_xb[:ne].copy(), ev_xa[:ne].copy(),
             ev_sb[:ne].copy(), ev_sa[:ne].copy(), ev_tr[:ne].copy(),

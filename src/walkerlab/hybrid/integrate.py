@@ -326,7 +326,8 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         crosses from; also the change that re-arms an event after a reset (units of h). An
         event with a direction that another event's reset made defined or moved by more
         than this (a contact's liftoff guard at its touchdown) is exempt: it arms on that
-        side by any amount, so that a contact shallower than ``event_tol`` still ends (see
+        side by any amount, so that a contact shallower than ``event_tol`` still ends
+        (except within ``event_tol`` of zero right after that reset while it moves deeper: see
         :mod:`walkerlab.hybrid.core`).
     time_tol : float, optional
         Accuracy of event times (default ``4 ε max(1, |t|)``).
@@ -352,8 +353,9 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     armed : array-like of bool or int, optional
         Initial arming of each event (default: by the ``event_tol`` rule): ``True``/1
         armed, ``False``/0 disarmed, 2 pending (arms as soon as the event is on the side it
-        crosses from by any amount, at once if it starts there; only for an event with a
-        direction; see :mod:`walkerlab.hybrid.core`). Bools or integers, not floats. To
+        crosses from by any amount, at once if it starts there, unless it starts within
+        ``event_tol`` of zero moving deeper; only for an event with a direction; see
+        :mod:`walkerlab.hybrid.core`). Bools or integers, not floats. To
         continue a run exactly, pass the previous trajectory's ``armed`` (a state reached
         just before an event is otherwise indistinguishable from one just after its reset).
     raise_on_failure : bool
