@@ -232,3 +232,24 @@ def test_foot_point_velocities_are_the_rate_of_change_of_their_positions(name):
                                for z, v in zip(pos[:, 2], vel[:, 2])]
     sk = w.skeleton(x)
     np.testing.assert_array_equal(np.vstack([sk["feet_L"], sk["feet_R"]]), pos)
+
+
+def test_a_collapsing_walker_stops_on_its_contact_chatter():
+    """Kicked back hard (u1 − 0.3 m/s), the 2D walker collapses and its stance foot
+    chatters on the ground. The walker maps' chatter stop (``CHATTER_STOP`` in
+    ``WALKER_TOLERANCES``) ends the stride with a ZenoError after about 1200 events; without
+    it the same motion runs on to t_max through about 62 000 events. The motion up to the
+    stop is the same."""
+    rec = load_gait("2d_limping")
+    walker = rec.walker()
+    fmap = rec.map(walker)
+    z = np.array(rec.x)[fmap.free]
+    z[list(fmap.coordinate_names).index("u1")] -= 0.3
+    with pytest.raises(wl.ZenoError, match="200 consecutive events") as stopped:
+        fmap.evaluate(z)
+    a = stopped.value.trajectory
+    with pytest.raises(wl.SectionError) as unstopped:
+        rec.map(walker, integrator={"zeno_dt": 1e-9, "zeno_count": 1000}).evaluate(z)
+    b = unstopped.value.trajectory
+    assert len(a.events) < 2000 and len(b.events) > 20 * len(a.events)
+    assert np.array_equal(a.events.t, b.events.t[:len(a.events)])

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import ModelError
+from .errors import ModelError, ZenoError
 from .gaits import WALKER_TOLERANCES
 from .hybrid.integrate import integrate
 
@@ -54,6 +54,11 @@ def swing_clearance(walker, x0, duration: float, *, p=None, samples_per_second: 
         height of the foot's lowest point) and ``scuffed``; ``"min"``: the smallest clearance of all (NaN if no swing
         was complete).
 
+    Notes
+    -----
+    A motion in which the walker collapses and a foot chatters on the ground (the walker
+    maps' chatter stop, :data:`walkerlab.gaits.CHATTER_STOP`) is measured up to the stop.
+
     Raises
     ------
     ModelError
@@ -62,9 +67,12 @@ def swing_clearance(walker, x0, duration: float, *, p=None, samples_per_second: 
     _require_knee_locks(walker, "swing clearance is measured from lift-off to knee lock")
     n = max(int(duration * samples_per_second), 10)
     x0 = np.asarray(x0, dtype=float)
-    tr = integrate(walker, x0, duration, s0=walker.consistent_discrete(x0, p), p=p,
-                   t_eval=np.linspace(0.0, duration, n), save_steps=False,
-                   **WALKER_TOLERANCES)
+    try:
+        tr = integrate(walker, x0, duration, s0=walker.consistent_discrete(x0, p), p=p,
+                       t_eval=np.linspace(0.0, duration, n), save_steps=False,
+                       **WALKER_TOLERANCES)
+    except ZenoError as exc:                  # a collapse (the chatter stop): measured up to it
+        tr = exc.trajectory
     heights = {side: np.array([walker.skeleton(x, p)["feet_" + side][:, 2].min()
                                for x in tr.x_eval]) for side in "LR"}
     out = {"L": [], "R": []}

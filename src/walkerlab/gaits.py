@@ -36,8 +36,15 @@ from .results import stored_complex, to_jsonable, write_json_atomic
 __all__ = ["stride_map", "settle", "GaitRecord", "save_gait", "load_gait", "DATA_DIR",
            "FACTORIES", "gait_symmetry_error"]
 
-#: default integration tolerances for walker maps
-WALKER_TOLERANCES = {"rtol": 1e-9, "atol": 1e-11}
+#: integrator options that stop a collapsing walker's contact chatter: 200 consecutive
+#: events each less than 10 µs after the previous one raise a ZenoError. A compliant foot
+#: pressed into the ground by a collapsing walker can bounce at a period of microseconds
+#: for seconds (tens of thousands of events, 26 times the cost of a stride); a walking
+#: stride has at most 2 such consecutive events (its scuffs: touchdown, rebound, liftoff)
+CHATTER_STOP = {"zeno_dt": 1e-5, "zeno_count": 200}
+
+#: default integration options for walker maps: tolerances and the chatter stop
+WALKER_TOLERANCES = {"rtol": 1e-9, "atol": 1e-11, **CHATTER_STOP}
 
 #: model factories that stored gaits may name
 FACTORIES = {
@@ -66,7 +73,10 @@ def stride_map(walker, *, symmetric: bool = False, reference=None, p=None,
     t_max : float
         Longest allowed stride (s).
     integrator : dict, optional
-        Integrator options (default :data:`WALKER_TOLERANCES`).
+        Integrator options, on top of :data:`WALKER_TOLERANCES` (tolerances and the
+        :data:`CHATTER_STOP`: a stride in which the walker collapses and a foot chatters on
+        the ground raises :class:`~walkerlab.errors.ZenoError`; give ``zeno_dt`` and
+        ``zeno_count`` to change it).
     """
     opts = dict(WALKER_TOLERANCES, **(integrator or {}))
     kw = dict(s0=walker.consistent_discrete, free=walker.section_coordinates(),

@@ -65,8 +65,8 @@ __all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passiv
            "SLOPES", "slope_range",
            "HIP_3D", "passive_gait_3d", "walker_3d_muscles", "gait_3d", "STUDIES", "run", "main"]
 
-#: integrator tolerances of every run of the chapter
-INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9}
+#: integrator options of every run of the chapter: tolerances and the walkers' chatter stop
+INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9, **gaits.CHATTER_STOP}
 
 #: strides after which a run counts as walking
 MAX_STRIDES = 10
