@@ -245,7 +245,7 @@ def test_a_collapsing_walker_stops_on_its_contact_chatter():
     fmap = rec.map(walker)
     z = np.array(rec.x)[fmap.free]
     z[list(fmap.coordinate_names).index("u1")] -= 0.3
-    with pytest.raises(wl.ZenoError, match="200 consecutive events") as stopped:
+    with pytest.raises(wl.ZenoError, match="200 consecutive event instants") as stopped:
         fmap.evaluate(z)
     a = stopped.value.trajectory
     with pytest.raises(wl.SectionError) as unstopped:
@@ -253,3 +253,6 @@ def test_a_collapsing_walker_stops_on_its_contact_chatter():
     b = unstopped.value.trajectory
     assert len(a.events) < 2000 and len(b.events) > 20 * len(a.events)
     assert np.array_equal(a.events.t, b.events.t[:len(a.events)])
+    # Newton shooting treats a collapsing start like one that does not return
+    with pytest.raises(wl.ConvergenceError, match="initial guess does not return"):
+        wl.find_periodic_orbit(fmap, z)

@@ -49,7 +49,8 @@ class FootWidthMap(Map):
     t_max : float
         Longest allowed stride (s).
     integrator : dict, optional
-        Integrator options (default :data:`WALKER_TOLERANCES`).
+        Integrator options, on top of :data:`~walkerlab.gaits.WALKER_TOLERANCES` (with its
+        chatter stop).
     """
 
     def __init__(self, walker, reference, *, symmetric: bool = True,

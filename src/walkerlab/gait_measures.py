@@ -56,8 +56,9 @@ def swing_clearance(walker, x0, duration: float, *, p=None, samples_per_second: 
 
     Notes
     -----
-    A motion in which the walker collapses and a foot chatters on the ground (the walker
-    maps' chatter stop, :data:`walkerlab.gaits.CHATTER_STOP`) is measured up to the stop.
+    A motion that ends in a Zeno sequence (:class:`~walkerlab.errors.ZenoError`: for a
+    walker, typically a collapse in which a foot chatters on the ground, stopped by
+    :data:`walkerlab.gaits.CHATTER_STOP`) is measured up to its end.
 
     Raises
     ------

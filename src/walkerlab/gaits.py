@@ -37,10 +37,11 @@ __all__ = ["stride_map", "settle", "GaitRecord", "save_gait", "load_gait", "DATA
            "FACTORIES", "gait_symmetry_error"]
 
 #: integrator options that stop a collapsing walker's contact chatter: 200 consecutive
-#: events each less than 10 µs after the previous one raise a ZenoError. A compliant foot
-#: pressed into the ground by a collapsing walker can bounce at a period of microseconds
-#: for seconds (tens of thousands of events, 26 times the cost of a stride); a walking
-#: stride has at most 2 such consecutive events (its scuffs: touchdown, rebound, liftoff)
+#: event instants each less than 10 µs after the previous one raise a ZenoError. A
+#: compliant foot pressed into the ground by a collapsing walker can bounce at a period of
+#: microseconds for seconds (tens of thousands of events: a collapsing stride of paper 6's
+#: basin took 3.7 s instead of 0.14 s); a walking stride of the 2D walkers has at most 2
+#: such consecutive instants (its scuffs: touchdown, rebound, liftoff)
 CHATTER_STOP = {"zeno_dt": 1e-5, "zeno_count": 200}
 
 #: default integration options for walker maps: tolerances and the chatter stop
@@ -108,8 +109,9 @@ def settle(walker, x0, *, s0=None, p=None, strides: int = 20, t_max_stride: floa
     tr = integrate(walker, x0, strides * t_max_stride, s0=s0, p=p,
                    terminal={"left_swing": strides, "fall": 1}, raise_on_failure=False, **opts)
     if tr.occurrences["fall"] or tr.occurrences["left_swing"] < strides:
-        raise SectionError(f"the walker did not complete {strides} strides (it fell after "
-                           f"{tr.occurrences['left_swing']}); start nearer a gait", tr)
+        raise SectionError(f"the walker did not complete {strides} strides (it fell or "
+                           f"collapsed after {tr.occurrences['left_swing']}); start nearer a "
+                           "gait", tr)
     return tr.x, tr.s, tr
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConvergenceError, SectionError
+from ..errors import ConvergenceError, SectionError, ZenoError
 from .maps import Map, MapEvaluation
 
 __all__ = ["PeriodicOrbit", "find_periodic_orbit", "multipliers_of"]
@@ -167,12 +167,16 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
     ConvergenceError
         No convergence in ``max_iter`` steps, a singular Jacobian (∂F − I: a multiplier at
         +1, i.e. a fold or branch point), or every damped step failing (the orbit leaves
-        the section's domain). The iteration history is attached as ``error.history``.
+        the section's domain, or its motion ends in a Zeno sequence such as a walker's
+        collapse). The iteration history is attached as ``error.history``.
     """
     z = np.array(z0, dtype=np.float64).ravel()
     pv = fmap.parameter_vector(p)
     eye = np.eye(fmap.dim)
     history: list[dict] = []
+    # a point from which the map does not return: its motion leaves the section's domain, or
+    # it ends in a Zeno sequence (for a walker map, the chatter stop of a collapse)
+    no_return = (SectionError, ZenoError)
 
     def residual_at(v):
         ev = fmap.evaluate(v, pv, jacobian=True, method=method)
@@ -180,7 +184,7 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
 
     try:
         ev, r = residual_at(z)
-    except SectionError as exc:
+    except no_return as exc:
         raise ConvergenceError(f"the initial guess does not return to the section: {exc}",
                                history) from exc
     for k in range(max_iter + 1):
@@ -205,7 +209,7 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
                 ev_new, r_new = residual_at(z + lam * dz)
                 if np.max(np.abs(r_new)) < (1.0 - 0.25 * lam) * rnorm or lam <= min_damping:
                     break
-            except SectionError:
+            except no_return:
                 if lam <= min_damping:
                     raise ConvergenceError(f"every damped Newton step from iteration {k} left "
                                            "the section's domain", history) from None

@@ -260,9 +260,12 @@ class Integrator:
             ev = names[int(info[core.N_ERR_EVENT])]
             raise ZenoError(f"{where}: event {ev!r} chatters (a Zeno sequence): its bounces "
                             f"fell below event_tol={o['event_tol']:g} or {o['zeno_count']} "
-                            f"consecutive events came less than {o['zeno_dt']:g} apart. Add a "
-                            "rule that ends the sequence (e.g. a resting contact below an impact "
-                            "speed), or lower event_tol.", traj)
+                            f"consecutive event instants came less than {o['zeno_dt']:g} "
+                            "apart. With a walker map's chatter stop (walkerlab.gaits."
+                            "CHATTER_STOP) this is a collapse: a foot bouncing on the ground. "
+                            "Otherwise add a rule that ends the sequence (e.g. a resting "
+                            "contact below an impact speed), lower event_tol, or raise "
+                            "zeno_count.", traj)
         if status == core.STATUS_STEP_TOO_SMALL:
             raise StepSizeError(f"{where}: the step size fell below the time resolution; the "
                                 "vector field is singular or extremely stiff there, or rtol/atol "
@@ -344,8 +347,8 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         Limits; exceeding one raises :class:`~walkerlab.errors.MaxStepsError` or
         :class:`~walkerlab.errors.EventError`.
     zeno_dt, zeno_count : float, int
-        ``zeno_count`` consecutive events each closer than ``zeno_dt`` to the previous one
-        raise :class:`~walkerlab.errors.ZenoError`.
+        ``zeno_count`` consecutive event instants each closer than ``zeno_dt`` to the
+        previous one raise :class:`~walkerlab.errors.ZenoError`.
     save_steps : bool
         Keep every accepted step point (for plots); turn off for long runs.
     blank : mapping of str to float, optional

@@ -472,8 +472,8 @@ def _iterate_past(walker, fmap, z, p: dict, strides: int, period: float) -> dict
     still swings its legs past each other, in returns of a few seconds or of a few hundredths
     of a second, and those are not strides of a gait. Returns ``gamma``, ``strides`` (walking
     strides completed), ``times`` (s, theirs), ``error`` (why the iteration stopped early:
-    the fall's message, or the return that was not a stride; None if it did not) and the
-    section iterates ``z`` (the start and the walking strides' images).
+    the fall's or collapse's message, or the return that was not a stride; None if it did
+    not) and the section iterates ``z`` (the start and the walking strides' images).
     """
     fm = stride_map(walker, reference=fmap.full_state(z), p=p)
     iterates, times, error = [np.asarray(z, dtype=float)], [], None
