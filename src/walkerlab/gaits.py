@@ -37,11 +37,20 @@ __all__ = ["stride_map", "settle", "GaitRecord", "save_gait", "load_gait", "DATA
            "FACTORIES", "gait_symmetry_error"]
 
 #: integrator options that stop a collapsing walker's contact chatter: 200 consecutive
-#: event instants each less than 10 µs after the previous one raise a ZenoError. A
-#: compliant foot pressed into the ground by a collapsing walker can bounce at a period of
-#: microseconds for seconds (tens of thousands of events: a collapsing stride of paper 6's
-#: basin took 3.7 s instead of 0.14 s); a walking stride of the 2D walkers has at most 2
-#: such consecutive instants (its scuffs: touchdown, rebound, liftoff)
+#: event instants each less than 10 µs after the previous one raise a ZenoError.
+#: The chatter is the ground law's (thesis eq. 3.38), not the integrator's. At touchdown the
+#: tangential damper acts at once with ``c_ground_t`` times the toe's sliding speed, with no
+#: friction limit. A collapsing walker's toe lands sliding backwards; that force lifts the
+#: toe while it is in contact (in a probe of the kicked 2D walker about 600 times the normal
+#: force), and gravity pulls it back in flight. The motion the toe would need, sliding along
+#: the ground, is not one of the model's modes (it is a Filippov sliding motion on the
+#: ground), so the toe bounces: periods shrink from tens of microseconds towards
+#: nanoseconds and accumulate in finite time after about 10 000 touchdowns, a true Zeno
+#: point, past which the event location cannot continue correctly. Without the damper
+#: (``c_ground_t`` = 0) the same stride falls without chatter (tests/test_walker.py). A
+#: walking stride of the 2D walkers has at most 2 such consecutive instants (its scuffs:
+#: touchdown, rebound, liftoff); before the stop, a collapsing stride of paper 6's basin
+#: took 3.7 s instead of 0.14 s.
 CHATTER_STOP = {"zeno_dt": 1e-5, "zeno_count": 200}
 
 #: default integration options for walker maps: tolerances and the chatter stop
