@@ -216,7 +216,8 @@ def test_the_2d_neimark_sacker_runs_are_iterates_of_the_live_stride_map():
     """The 2D walker's test zero: on the side the study calls unstable the gait's complex
     pair is outside the unit circle, on the other inside, the two sides lie on either side
     of the test zero, and the stored section points of each run are iterates of the live
-    stride map at that side's slope (and a run that ended fails on its last point)."""
+    stride map at that side's slope (and a run that ended fails on its last point, in the
+    chatter stop if the study says it collapsed)."""
     from walkerlab.analysis.continuation import iterated_map
     from walkerlab.results import stored_complex
     st = paper1.run("paper1-limping-neimark-sacker")
@@ -235,8 +236,9 @@ def test_the_2d_neimark_sacker_runs_are_iterates_of_the_live_stride_map():
         pts = np.array(run["points"])
         assert len(pts) >= 4
         if run["ended"]:
-            with pytest.raises(wl.WalkerlabError):
+            with pytest.raises(wl.WalkerlabError) as failure:
                 fmap(pts[-1], p)
+            assert isinstance(failure.value, wl.ZenoError) == run["collapsed"]
             pts = pts[-4:-1]
         for k in range(1, 3):
             assert np.max(np.abs(fmap(pts[k - 1], p) - pts[k])) < 1e-9

@@ -112,3 +112,12 @@ def test_one_slope_of_the_stored_slope_scan_is_recomputed():
     fresh = paper7.slope_range(slopes=(res["slopes"][k],))
     for config in ("passive", "muscles"):
         assert fresh["strides"][config][0] == res["strides"][config][k]
+
+
+def test_the_stored_muscle_variants_are_recomputed_with_how_each_walk_ended():
+    stored = paper7.run("paper7-muscle-variants")
+    fresh = paper7.muscle_variants()
+    assert set(fresh) == set(paper7.MUSCLE_VARIANTS)
+    for name, row in fresh.items():
+        assert row["strides"] == stored[name]["strides"] and row["end"] == stored[name]["end"]
+        assert row["end"] in ("fall", "collapse") and abs(row["end_time"] - stored[name]["end_time"]) < 1e-6

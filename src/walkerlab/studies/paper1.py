@@ -16,7 +16,7 @@ from ..analysis.continuation import (continuation, is_genuine_neimark_sacker, it
                                      neimark_sacker_angle, switch_branch)
 from ..analysis.normal_forms import centre_manifold
 from ..analysis.orbits import find_periodic_orbit, multipliers_of
-from ..errors import ContinuationError, ModelError, WalkerlabError
+from ..errors import ContinuationError, ModelError, WalkerlabError, ZenoError
 from ..gait_measures import scuffs, swing_clearance
 from ..gaits import load_gait, stride_map
 from ..hybrid.integrate import integrate
@@ -269,7 +269,9 @@ def _kicked_runs(fmap, orbit, p: dict | None, kicks, iterates: int, keep: int) -
         coordinate of its deviation from the orbit along the critical eigenvector, complex,
         stored as (re, im); a kick ``k`` starts at ``|a|`` of about ``k`` times the
         eigenvector's weight, not at ``k``); ``ended`` (a return failed), ``fell`` (that
-        return has the model's ``fall`` event), ``error`` (its message, or None); the section
+        return has the model's ``fall`` event), ``collapsed`` (it ended in the walker map's
+        chatter stop, :data:`walkerlab.gaits.CHATTER_STOP`: a foot chattering on the ground),
+        ``error`` (its message, or None); the section
         ``points`` of the last ``keep`` iterates, the last of them the one whose return
         failed if the run ``ended``.
 
@@ -286,7 +288,7 @@ def _kicked_runs(fmap, orbit, p: dict | None, kicks, iterates: int, keep: int) -
     v = np.real(V[:, k]) / np.linalg.norm(np.real(V[:, k]))
     runs = []
     for kick in kicks:
-        z, amplitude, points, error, fell = orbit.z + kick * v, [], [], None, False
+        z, amplitude, points, error, fell, collapsed = orbit.z + kick * v, [], [], None, False, False
         for _ in range(iterates):
             amplitude.append(complex(project @ (z - orbit.z)))
             points.append(z)
@@ -296,9 +298,11 @@ def _kicked_runs(fmap, orbit, p: dict | None, kicks, iterates: int, keep: int) -
                 error = str(exc)[:200]
                 failed = getattr(exc, "trajectory", None)
                 fell = failed is not None and bool(failed.occurrences.get("fall", 0))
+                collapsed = isinstance(exc, ZenoError)
                 break
         runs.append(dict(kick=kick, amplitude=[[a.real, a.imag] for a in amplitude],
-                         ended=error is not None, fell=fell, error=error, points=points[-keep:]))
+                         ended=error is not None, fell=fell, collapsed=collapsed, error=error,
+                         points=points[-keep:]))
     return runs
 
 

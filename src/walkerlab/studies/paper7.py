@@ -362,8 +362,11 @@ MUSCLE_VARIANTS = {"calibrated to gait C (the comparison's)": ("unstable", 80.0,
 
 def muscle_variants() -> dict:
     """Strides walked from the unstable gait's unperturbed state by the musculoskeletal walker
-    with each muscle setting of :data:`MUSCLE_VARIANTS` (cap :data:`UNSTABLE_STRIDES`), and
-    the time of its fall (s; ``None`` if it kept walking)."""
+    with each muscle setting of :data:`MUSCLE_VARIANTS` (cap :data:`UNSTABLE_STRIDES`), how
+    the walk ended (``end``: ``"fall"``, the model's fall event; ``"collapse"``, the chatter
+    stop of :data:`INTEGRATOR` (a foot chattering on the ground, see
+    :data:`walkerlab.gaits.CHATTER_STOP`); otherwise the integration's status; ``None`` if
+    it kept walking) and when (``end_time``, s)."""
     setup = unstable_setup()
     passive = setup.gait.walker
     out = {}
@@ -374,7 +377,10 @@ def muscle_variants() -> dict:
             **setup.gait.parameters)
         n, tr = _strides(mw, mw.from_passive_state(np.array(setup.gait.x), passive),
                          UNSTABLE_STRIDES)
-        out[name] = {"strides": n, "fall_time": None if n == UNSTABLE_STRIDES else float(tr.t)}
+        walked = n == UNSTABLE_STRIDES
+        out[name] = {"strides": n, "end_time": None if walked else float(tr.t),
+                     "end": None if walked else "fall" if tr.occurrences["fall"]
+                     else "collapse" if tr.status == "zeno" else tr.status}
     return out
 
 
