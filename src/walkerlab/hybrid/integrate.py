@@ -348,7 +348,13 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         :class:`~walkerlab.errors.EventError`.
     zeno_dt, zeno_count : float, int
         ``zeno_count`` consecutive event instants each closer than ``zeno_dt`` to the
-        previous one raise :class:`~walkerlab.errors.ZenoError`.
+        previous one raise :class:`~walkerlab.errors.ZenoError`. Caveat: the defaults
+        catch only a sequence already at nanosecond spacing. Event instants that
+        accumulate in finite time (a true Zeno point, such as a compliant walker's toe
+        chattering towards a sliding motion: see :data:`walkerlab.gaits.CHATTER_STOP`) can
+        defeat the event location before that: a liftoff or touchdown is lost, and the
+        run goes on wrongly (a foot sinking through the ground with no force). For such
+        models stop earlier; the walker maps use ``zeno_dt=1e-5``, ``zeno_count=200``.
     save_steps : bool
         Keep every accepted step point (for plots); turn off for long runs.
     blank : mapping of str to float, optional
