@@ -243,8 +243,7 @@ def test_a_collapsing_walker_stops_on_its_contact_chatter():
     rec = load_gait("2d_limping")
     walker = rec.walker()
     fmap = rec.map(walker)
-    z = np.array(rec.x)[fmap.free]
-    z[list(fmap.coordinate_names).index("u1")] -= 0.3
+    z = _kicked_back(rec, fmap)
     with pytest.raises(wl.ZenoError, match="200 consecutive event instants") as stopped:
         fmap.evaluate(z)
     a = stopped.value.trajectory
@@ -259,23 +258,25 @@ def test_a_collapsing_walker_stops_on_its_contact_chatter():
 
 
 def test_the_collapse_chatter_comes_from_the_tangential_ground_damper():
-    """The chatter of the collapse above is the ground law's (thesis eq. 3.38), not the
-    integrator's: at touchdown the tangential damper acts at once with ``c_ground_t`` times
-    the toe's sliding speed (no friction limit). The collapsing walker's toe lands sliding
-    backwards, that force lifts it while it is in contact, and gravity pulls it back in
-    flight, so it bounces. Without the damper the same kicked stride has no chatter: the
-    walker falls (its ``fall`` event) and the stride map still returns."""
+    """The chatter of the collapse above (``c_ground_t`` = 500 N s/m, the model's value) is
+    the ground law's (thesis eq. 3.38), not the integrator's: at touchdown the tangential
+    damper acts at once with ``c_ground_t`` times the toe's sliding speed (no friction
+    limit). The collapsing walker's toe lands sliding backwards, that force lifts it while
+    it is in contact, and gravity pulls it back in flight, so it bounces. Without the damper
+    the same kicked stride has no chatter: the walker falls (its ``fall`` event) and the
+    stride map still returns."""
     rec = load_gait("2d_limping")
     walker = rec.walker()
-    for c_t, chatters in ((500.0, True), (0.0, False)):
-        fmap = rec.map(walker, p={"c_ground_t": c_t})
-        z = np.array(rec.x)[fmap.free]
-        z[list(fmap.coordinate_names).index("u1")] -= 0.3
-        if chatters:
-            with pytest.raises(wl.ZenoError, match="200 consecutive event instants"):
-                fmap.evaluate(z)
-            continue
-        tr = fmap.evaluate(z).extra["trajectory"]
-        assert tr.occurrences["fall"] == 1 and len(tr.events) < 300
-        # no more instants less than 10 µs apart than a walking stride's scuff has
-        assert np.count_nonzero(np.diff(tr.events.t) < 1e-5) <= 2
+    assert walker.default_parameters()[walker.parameter_index("c_ground_t")] == 500.0
+    fmap = rec.map(walker, p={"c_ground_t": 0.0})
+    tr = fmap.evaluate(_kicked_back(rec, fmap)).extra["trajectory"]
+    assert tr.occurrences["fall"] == 1 and len(tr.events) < 300
+    # no more instants less than 10 µs apart than a walking stride's scuff has
+    assert np.count_nonzero(np.diff(tr.events.t) < 1e-5) <= 2
+
+
+def _kicked_back(rec, fmap):
+    """The stored gait's section point with its forward speed u1 lowered by 0.3 m/s."""
+    z = np.array(rec.x)[fmap.free]
+    z[list(fmap.coordinate_names).index("u1")] -= 0.3
+    return z
