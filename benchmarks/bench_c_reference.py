@@ -53,7 +53,7 @@ from sympy.codegen.rewriting import create_expand_pow_optimization, optimize
 from sympy.printing.c import C99CodePrinter
 
 import walkerlab as wl
-from walkerlab.gaits import load_gait
+from walkerlab.walkers.gaits import load_gait
 from walkerlab.hybrid import core
 from walkerlab.hybrid._nrt import borrowed, keep_alive
 from walkerlab.hybrid.integrate import _STATUS_NAMES as _WL_STATUS_NAMES
@@ -61,9 +61,9 @@ from walkerlab.hybrid.integrate import _kernel_args, _terminal_counts
 from walkerlab.hybrid.kernel_addresses import addresses_of
 from walkerlab.hybrid.kernels import RHS_TYPE
 from walkerlab.hybrid.tableaus import tableau
-from walkerlab.mechanics import walker_equations as weq
+from walkerlab.walkers import equations as weq
 from walkerlab.models import simplest_walker
-from walkerlab.models.walker import PARAMETERS, walker_2d
+from walkerlab.walkers.model import PARAMETERS, walker_2d
 from walkerlab.paths import build_dir
 
 REPO = Path(__file__).resolve().parents[1]
@@ -185,7 +185,7 @@ def walker_header_source(variant: str = "2d", points_per_foot: int = 1) -> str:
     Parameters
     ----------
     variant : str
-        The walker variant of :func:`walkerlab.mechanics.walker_equations.derive_walker`.
+        The walker variant of :func:`walkerlab.walkers.equations.derive_walker`.
     points_per_foot : int
 
     Returns
@@ -616,7 +616,7 @@ def walker_cases(walker=None) -> tuple[Case, Case]:
     Parameters
     ----------
     walker : WalkerSystem, optional
-        The 2D walker (default: a new :func:`walkerlab.models.walker.walker_2d`).
+        The 2D walker (default: a new :func:`walkerlab.walkers.model.walker_2d`).
     """
     w = walker or walker_2d()
     rec = load_gait("2d_symmetric")

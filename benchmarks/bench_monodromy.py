@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 import walkerlab as wl
-from walkerlab.gaits import load_gait, stride_map
+from walkerlab.walkers.gaits import load_gait, stride_map
 
 REPO = Path(__file__).resolve().parents[1]
 

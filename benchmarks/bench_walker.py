@@ -1,6 +1,6 @@
 """Walker benchmark: walkerlab against scipy's solve_ivp on a lambdify right-hand side.
 
-The same 2D walker (the equations of :func:`walkerlab.mechanics.walker_equations.derive_walker`
+The same 2D walker (the equations of :func:`walkerlab.walkers.equations.derive_walker`
 turned into numpy functions by ``sympy.lambdify``, the same ground, knee and hip laws), the
 same method (Dormand–Prince 5(4): scipy's RK45), the same tolerances, side by side in one
 run:
@@ -27,9 +27,9 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 import walkerlab as wl
-from walkerlab.gaits import load_gait
-from walkerlab.mechanics.walker_equations import derive_walker
-from walkerlab.models.walker import walker_2d
+from walkerlab.walkers.gaits import load_gait
+from walkerlab.walkers.equations import derive_walker
+from walkerlab.walkers.model import walker_2d
 
 RTOL, ATOL = 1e-8, 1e-10
 REPO = Path(__file__).resolve().parents[1]

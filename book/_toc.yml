@@ -20,4 +20,5 @@ parts:
       - file: performance
   - caption: Reference
     chapters:
+      - file: architecture
       - file: api

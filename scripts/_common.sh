@@ -10,6 +10,8 @@ PY="$VENV/bin/python"
 BUILD="$REPO/build"
 
 export WALKERLAB_RESULTS="${WALKERLAB_RESULTS:-$BUILD/results}"
+# the library's generated equations and kernels
+export WALKERLAB_BUILD_DIR="${WALKERLAB_BUILD_DIR:-$BUILD}"
 # numba's on-disk cache: the second run of anything starts without recompiling
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$BUILD/numba-cache}"
 export PYTHONHASHSEED=0
@@ -34,6 +36,10 @@ ensure_env() {
         quiet_pip install pip==26.3
         quiet_pip install -r "$REPO/environment.txt"
         quiet_pip install --no-deps --no-build-isolation -e "$REPO"
+        # the book's machinery (src/walkerbook) is not part of the walkerlab wheel: put the
+        # checkout's src/ on the environment's path for it
+        "$PY" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])' \
+            | xargs -I{} sh -c "echo '$REPO/src' > {}/walkerbook-checkout.pth"
         "$PY" -m pip check
         echo "$want" > "$stamp"
     fi

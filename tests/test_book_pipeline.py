@@ -73,7 +73,7 @@ def test_good_notebook_renders_and_passes_the_chromium_check(env):
                                   "plt.show()")
     # a notebook that writes a claim record under a real chapter's id
     _notebook(nbs / "02-normal-forms.ipynb",
-              "from walkerlab import ClaimRecorder\nfrom walkerlab.claims import catalogue\n"
+              "from walkerbook.claims import ClaimRecorder, catalogue\n"
               "record = ClaimRecorder('02-normal-forms')\n"
               "for claim in catalogue('02-normal-forms'):\n"
               "    record.not_attempted(claim['id'], reason='written by the pipeline test')\n"

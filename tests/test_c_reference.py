@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 
-from walkerlab.paths import checkout_dir
+from walkerbook.paths import checkout_dir
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None,
                                 reason="gcc is not installed: the C reference cannot be built")

@@ -5,8 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from walkerlab import ClaimError, ClaimRecorder
-from walkerlab.claims import STATUSES, catalogue, load_records, scorecard
+from walkerbook.claims import ClaimError, ClaimRecorder, STATUSES, catalogue, load_records, scorecard
 
 NB = "01-2d-3d-transitions"
 

@@ -1,5 +1,5 @@
 """Control inputs that set several parameters (walkerlab.control.inputs), placement of the
-leading multipliers only, and the foot-turn control of a walker (walkerlab.gait_control):
+leading multipliers only, and the foot-turn control of a walker (walkerlab.walkers.foot_control):
 the chained linearisation against single-parameter linearisations and against finite
 differences of simulated strides, the switch audit, and the errors."""
 
@@ -8,9 +8,9 @@ import pytest
 
 import walkerlab as wl
 from walkerlab import control as C
-from walkerlab.gait_control import (ANKLE, foot_control_map, foot_rotation, refined_control_map,
-                                    switch_audit)
-from walkerlab.gaits import load_gait, stride_map
+from walkerlab.walkers.foot_control import (ANKLE, foot_control_map, foot_rotation,
+                                            refined_control_map, switch_audit)
+from walkerlab.walkers.gaits import load_gait, stride_map
 from walkerlab.numerics import central_difference
 
 

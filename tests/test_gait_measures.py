@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 import walkerlab as wl
-from walkerlab.gait_measures import scuffs, swing_clearance
+from walkerlab.walkers.measures import scuffs, swing_clearance
 from walkerlab.hybrid.integrate import integrate
-from walkerlab.models.walker import walker_2d
-from walkerlab.gaits import load_gait
+from walkerlab.walkers.model import walker_2d
+from walkerlab.walkers.gaits import load_gait
 
 
 @pytest.fixture(scope="module")

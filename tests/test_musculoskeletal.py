@@ -10,10 +10,10 @@ import pytest
 
 from walkerlab import integrate
 from walkerlab.errors import ModelError
-from walkerlab.mechanics.walker_equations import INPUT_NAMES, derive_walker
-from walkerlab.models import muscles as mus
-from walkerlab.models import musculoskeletal as msk
-from walkerlab.models import walker as W
+from walkerlab.walkers.equations import INPUT_NAMES, derive_walker
+from walkerlab.walkers import muscles as mus
+from walkerlab.walkers import musculoskeletal as msk
+from walkerlab.walkers import model as W
 
 SHARED = np.array([q.value for q in mus.SHARED_PARAMETERS])
 W_, C_, N_, K_, EPS, BETA = (SHARED[1], SHARED[2], SHARED[3], SHARED[4], SHARED[5], SHARED[6])

@@ -7,7 +7,7 @@ import nbformat
 import pytest
 import yaml
 
-from walkerlab.claims import catalogue
+from walkerbook.claims import catalogue
 
 REPO = Path(__file__).resolve().parents[1]
 STEMS = ["01-2d-3d-transitions", "02-normal-forms", "03-quasiperiodic-grazing",

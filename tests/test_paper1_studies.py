@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import walkerlab as wl
-from walkerlab.gaits import load_gait, stride_map
-from walkerlab.models.walker import walker_2d
-from walkerlab.studies import paper1
+from walkerlab.walkers.gaits import load_gait, stride_map
+from walkerlab.walkers.model import walker_2d
+from walkerbook.studies import ch01_transitions as paper1
 
 
 def test_one_point_of_the_foot_width_scan_is_recomputed():
@@ -32,7 +32,7 @@ def test_one_point_of_the_symmetric_branch_is_recomputed():
 
 
 def test_the_stored_soft_knee_grazing_gait_is_a_gait_that_grazes():
-    from walkerlab.gait_measures import swing_clearance
+    from walkerlab.walkers.measures import swing_clearance
     sg = paper1.run("paper1-soft-knee-grazing")
     rec = load_gait("2d_limping")
     w = rec.walker()
@@ -47,7 +47,7 @@ def test_the_stored_soft_knee_grazing_gait_is_a_gait_that_grazes():
 def test_past_grazing_the_first_scuff_is_light_and_the_next_swing_scuffs_harder():
     """The chapter's account of the fall past grazing, from the stored grazing gait: a light
     mid-swing touch first, then a harder scuff earlier in the next swing."""
-    from walkerlab.gait_measures import scuffs
+    from walkerlab.walkers.measures import scuffs
     sg = paper1.run("paper1-soft-knee-grazing")
     rec = load_gait("2d_limping")
     w = rec.walker()
@@ -191,7 +191,7 @@ def test_the_knee_scans_flips_and_pitchforks_are_recomputed():
 
 
 def test_the_neimark_sacker_points_and_the_invariant_curve_are_recomputed():
-    from walkerlab.models.walker import walker_3d
+    from walkerlab.walkers.model import walker_3d
     rec = load_gait("3d_toe_line")
     half = stride_map(walker_3d(**rec.factory_args), symmetric=True, reference=np.array(rec.x))
     for name in ("paper1-neimark-sacker-slope", "paper1-neimark-sacker-hip"):
@@ -219,7 +219,7 @@ def test_the_2d_neimark_sacker_runs_are_iterates_of_the_live_stride_map():
     stride map at that side's slope (and a run that ended fails on its last point, in the
     chatter stop if the study says it collapsed)."""
     from walkerlab.analysis.continuation import iterated_map
-    from walkerlab.results import stored_complex
+    from walkerlab.io import stored_complex
     st = paper1.run("paper1-limping-neimark-sacker")
     assert st["found"] and 0.0 < st["ns_angle"] < np.pi
     rec = load_gait("2d_symmetric")
@@ -307,7 +307,7 @@ def test_a_scuff_shallower_than_the_event_tolerance_still_ends_in_a_liftoff():
     a scuff a fraction of a nanometre deep, which must end in a liftoff like any other (the
     liftoff guard, made defined by the touchdown's reset, is pending: it arms at any depth,
     not only past event_tol)."""
-    from walkerlab.gait_measures import scuffs
+    from walkerlab.walkers.measures import scuffs
     sg = paper1.run("paper1-soft-knee-grazing")
     rec = load_gait("2d_limping")
     w = rec.walker()

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import walkerlab as wl
-from walkerlab.foot_width import FootWidthMap
-from walkerlab.models.walker import walker_2d
-from walkerlab.results import to_jsonable
-from walkerlab.studies import paper2
+from walkerlab.walkers.foot_width import FootWidthMap
+from walkerlab.walkers.model import walker_2d
+from walkerlab.io import to_jsonable
+from walkerbook.studies import ch02_normal_forms as paper2
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ test_studies.py.)"""
 import numpy as np
 import pytest
 
-from walkerlab.studies import paper3
+from walkerbook.studies import ch03_quasiperiodic as paper3
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ test_studies.py.)"""
 import numpy as np
 
 from walkerlab import control as C
-from walkerlab.studies import paper5
+from walkerbook.studies import ch04_discontinuity_control as paper5
 
 
 def test_set_ups_find_the_chapter_motions():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from walkerlab import control as C
-from walkerlab.studies import paper6
+from walkerbook.studies import ch05_gait_control as paper6
 
 
 def test_gait_A_is_highly_unstable_and_its_stored_walk_is_recomputed():

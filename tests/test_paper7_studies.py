@@ -5,9 +5,9 @@ stored for the current code is checked in test_studies.py.)"""
 import numpy as np
 import pytest
 
-from walkerlab.models import musculoskeletal as msk
-from walkerlab.models import muscles as mus
-from walkerlab.studies import paper7
+from walkerlab.walkers import musculoskeletal as msk
+from walkerlab.walkers import muscles as mus
+from walkerbook.studies import ch06_musculoskeletal as paper7
 
 
 def test_calibrated_muscles_are_not_stretched_along_the_passive_gait():

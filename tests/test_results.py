@@ -7,7 +7,8 @@ import pytest
 
 from walkerlab.errors import WalkerlabError
 from walkerlab.analysis.orbits import multipliers_of
-from walkerlab.results import cache_path, cached, stored_complex, to_jsonable
+from walkerbook.cache import cache_path, cached
+from walkerlab.io import stored_complex, to_jsonable
 
 
 def test_cached_computes_once_and_keys_on_inputs(tmp_path, monkeypatch):

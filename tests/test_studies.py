@@ -8,9 +8,9 @@ import sys
 
 import pytest
 
-import walkerlab.studies as studies_pkg
-from walkerlab.studies import (MODULES, constants_of, library_digest, normalised_code,
-                               source_digest, stale_results, stored_paths, study_key)
+import walkerbook.studies as studies_pkg
+from walkerbook.studies import (MODULES, closure_digest, constants_of, library_digest,
+                                normalised_code, stale_results, stored_paths, study_key)
 
 STUDIES = [(module, name) for module in MODULES for name in stored_paths(module)]
 
@@ -19,14 +19,14 @@ STUDIES = [(module, name) for module in MODULES for name in stored_paths(module)
 def test_every_study_is_stored_for_the_current_code_and_data(module, name):
     assert stored_paths(module)[name].is_file(), (
         f"{name} is not stored for the current code; run "
-        f".venv/bin/python -m walkerlab.studies.{module} {name}")
+        f".venv/bin/python -m walkerbook.studies.{module} {name}")
 
 
 def test_no_stale_study_results_are_kept():
     stale = stale_results()
     assert not stale, (f"stale cached results {[p.name for p in stale]}: they belong to older "
                        "code and are never read; delete them with "
-                       ".venv/bin/python -m walkerlab.studies --prune")
+                       ".venv/bin/python -m walkerbook.studies --prune")
 
 
 def test_stale_results_finds_a_result_of_older_code(tmp_path):
@@ -39,55 +39,89 @@ def test_stale_results_finds_a_result_of_older_code(tmp_path):
     assert stale_results(tmp_path) == [old]
 
 
-def _package_copy(tmp_path):
-    """A small package tree: numerics modules, a data file, a plotting module, the claims
-    catalogue and a study module."""
-    root = tmp_path / "walkerlab"
-    for rel in ("hybrid/integrate.py", "models/walker_kernels_template.py", "viz.py",
-                "studies/paper1.py", "gaits.py", "models/table.csv", "claims_catalogue.json"):
+def test_a_chapter_depends_on_the_library_code_it_imports_and_no_other():
+    vdp = studies_pkg.import_closure("walkerbook.studies.ch03_quasiperiodic")
+    walking = studies_pkg.import_closure("walkerbook.studies.ch01_transitions")
+    assert {"walkerlab.models.impact_oscillator", "walkerlab.hybrid.integrate"} <= vdp
+    assert not any(m.startswith("walkerlab.walkers") for m in vdp)
+    assert {"walkerlab.walkers.model", "walkerlab.walkers.equations",
+            "walkerlab.mechanics.codegen"} <= walking
+    for closure in (vdp, walking):      # plotting and the package's re-exports compute nothing
+        assert not {"walkerlab", "walkerlab.viz", "walkerlab.conformance"} & closure
+
+
+_PACKAGE = {
+    "__init__.py": '"""A package."""\nfrom .b import f\nfrom .c import g\n',
+    "a.py": ('"""Module a."""\nimport digestpkg as d\nfrom digestpkg import f\n\n\n'
+             "def run(x):\n    return f(x) + d.e.h(x)\n"),
+    "b.py": '"""Module b."""\n# a comment\ndef f(x):\n    return x\n',
+    "c.py": '"""Module c: not used by a."""\ndef g(x):\n    return x\n',
+    "e.py": '"""Module e."""\ndef h(x):\n    return 2 * x\n',
+    "templates/t.py": "X = 1\n",
+    "data/table.csv": "1,2\n",
+}
+
+
+@pytest.fixture
+def package(tmp_path, monkeypatch):
+    """A small library package ``digestpkg`` on the path, hashed as the library."""
+    root = tmp_path / "digestpkg"
+    for rel, text in _PACKAGE.items():
         (root / rel).parent.mkdir(parents=True, exist_ok=True)
-        (root / rel).write_text(f'"""{rel}"""\n# a comment\ndef f(x):\n    return x\n')
-    return root
+        (root / rel).write_text(text)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for name in [m for m in sys.modules if m.split(".")[0] == "digestpkg"]:
+        monkeypatch.delitem(sys.modules, name)     # an earlier test's copy of the package
+    monkeypatch.setattr(studies_pkg, "LIBRARY", "digestpkg")
+    studies_pkg._parsed.cache_clear()
+    studies_pkg._source_file.cache_clear()
+    yield root
+    studies_pkg._parsed.cache_clear()
+    studies_pkg._source_file.cache_clear()
 
 
-@pytest.mark.parametrize("rel, counts", [("hybrid/integrate.py", True),
-                                         ("models/walker_kernels_template.py", True),
-                                         ("gaits.py", True), ("models/table.csv", True),
-                                         ("viz.py", False), ("studies/paper1.py", False),
-                                         ("claims_catalogue.json", False)])
-def test_the_library_digest_covers_every_numerics_file(tmp_path, rel, counts):
-    root = _package_copy(tmp_path)
-    before = source_digest(root)
-    (root / rel).write_text((root / rel).read_text() + "x = 1\n")
-    assert (source_digest(root) != before) == counts
+def _digest():
+    studies_pkg._parsed.cache_clear()
+    return closure_digest(studies_pkg.import_closure("digestpkg.a"))
+
+
+def test_the_closure_resolves_re_exports_and_attribute_chains(package):
+    assert studies_pkg.import_closure("digestpkg.a") == {"digestpkg.a", "digestpkg.b",
+                                                         "digestpkg.e"}
+
+
+@pytest.mark.parametrize("rel, counts", [("b.py", True), ("e.py", True), ("a.py", True),
+                                         ("templates/t.py", True), ("data/table.csv", True),
+                                         ("c.py", False), ("__init__.py", False)])
+def test_the_digest_covers_the_code_a_module_runs_and_its_package_data(package, rel, counts):
+    before = _digest()
+    (package / rel).write_text((package / rel).read_text() + "x = 1\n")
+    assert (_digest() != before) == counts
 
 
 @pytest.mark.parametrize("edit", [
-    lambda t: t.replace('"""hybrid/integrate.py"""', '"""Another docstring."""'),
+    lambda t: t.replace('"""Module b."""', '"""Another docstring."""'),
     lambda t: t.replace("# a comment", "# another comment\n\n"),
     lambda t: t.replace("    return x", '    """f\'s docstring"""\n    return x'),
     lambda t: t.replace("\n", "\r\n")])
-def test_documentation_and_layout_are_not_part_of_the_library_digest(tmp_path, edit):
-    root = _package_copy(tmp_path)
-    before = source_digest(root)
-    path = root / "hybrid/integrate.py"
+def test_documentation_and_layout_are_not_part_of_the_digest(package, edit):
+    before = _digest()
+    path = package / "b.py"
     path.write_bytes(edit(path.read_text()).encode())
-    assert source_digest(root) == before
+    assert _digest() == before
     path.write_text(path.read_text().replace("return x", "return -x"))
-    assert source_digest(root) != before
+    assert _digest() != before
 
 
-def test_the_library_digest_skips_broken_links_and_normalises_data_line_ends(tmp_path):
-    root = _package_copy(tmp_path)
-    before = source_digest(root)
-    (root / "models/gone.csv").symlink_to(root / "models/missing.csv")
-    for junk in ("models/.walker.py.swp", "models/walker.py~", ".ipynb_checkpoints/a.py",
-                 "hybrid/__pycache__/integrate.cpython-312.pyc"):
-        (root / junk).parent.mkdir(parents=True, exist_ok=True)
-        (root / junk).write_text("not part of the library\n")
-    table = root / "models/table.csv"
+def test_the_digest_skips_junk_in_data_folders_and_normalises_line_ends(package):
+    before = _digest()
+    (package / "data/gone.csv").symlink_to(package / "data/missing.csv")
+    for junk in ("data/.table.csv.swp", "data/table.csv~", "templates/__pycache__/t.pyc"):
+        (package / junk).parent.mkdir(parents=True, exist_ok=True)
+        (package / junk).write_text("not part of the library\n")
+    table = package / "data/table.csv"
     table.write_bytes(table.read_bytes().replace(b"\n", b"\r\n"))
-    assert source_digest(root) == before
+    assert _digest() == before
 
 
 def test_the_library_digest_holds_the_versions_of_python_and_the_numerical_packages(
@@ -95,10 +129,10 @@ def test_the_library_digest_holds_the_versions_of_python_and_the_numerical_packa
     versions = studies_pkg.dependency_versions()
     assert set(versions) == {"python", "numpy", "scipy", "sympy", "numba", "llvmlite"}
     assert all(versions.values())
-    before = library_digest.__wrapped__()
-    assert before == library_digest()
+    before = library_digest.__wrapped__("ch03_quasiperiodic")
+    assert before == library_digest("ch03_quasiperiodic")
     monkeypatch.setattr(studies_pkg, "dependency_versions", lambda: dict(versions, numba="0"))
-    assert library_digest.__wrapped__() != before
+    assert library_digest.__wrapped__("ch03_quasiperiodic") != before
 
 
 def test_a_study_digest_ignores_docstrings_and_comments_but_not_code():
@@ -111,17 +145,16 @@ def test_a_study_digest_ignores_docstrings_and_comments_but_not_code():
     assert normalised_code(method) != normalised_code(method.replace("flush", "other"))
 
 
-def test_a_module_that_does_not_parse_is_named(tmp_path):
-    root = _package_copy(tmp_path)
-    (root / "hybrid/broken.py").write_text("def f(:\n")
-    with pytest.raises(SyntaxError, match="broken.py does not parse"):
-        source_digest(root)
+def test_a_module_that_does_not_parse_is_named(package):
+    (package / "b.py").write_text("def f(:\n")
+    with pytest.raises(SyntaxError, match="b.py does not parse"):
+        _digest()
 
 
 @pytest.mark.parametrize("module, name", STUDIES, ids=[name for _, name in STUDIES])
 def test_every_stored_result_was_computed_by_the_current_library(module, name):
     stored = json.loads(stored_paths(module)[name].read_text())
-    assert stored["_inputs"]["_library"] == library_digest(), (
+    assert stored["_inputs"]["_library"] == library_digest(module), (
         f"{name} was stored by another version of the library's numerics")
 
 
@@ -153,16 +186,18 @@ def test_constants_of_refuses_a_constant_it_cannot_hash():
 
 
 @pytest.mark.parametrize("module, name, upstream_module, upstream", [
-    ("paper1", "paper1-grazing-variants", "paper1", "paper1-soft-knee-grazing"),
-    ("paper1", "paper1-quasiperiodic", "paper1", "paper1-neimark-sacker-hip"),
-    ("paper1", "paper1-limping-neimark-sacker", "paper1", "paper1-limping-branch"),
-    ("paper2", "paper2-asymmetric-gait", "paper2", "paper2-asymmetric-normal-form"),
-    ("paper6", "paper6-gain-A", "paper1", "paper1-symmetric-branches"),
-    ("paper7", "paper7-unstable", "paper1", "paper1-symmetric-branches")])
+    ("ch01_transitions", "paper1-grazing-variants", "ch01_transitions", "paper1-soft-knee-grazing"),
+    ("ch01_transitions", "paper1-quasiperiodic", "ch01_transitions", "paper1-neimark-sacker-hip"),
+    ("ch01_transitions", "paper1-limping-neimark-sacker", "ch01_transitions",
+     "paper1-limping-branch"),
+    ("ch02_normal_forms", "paper2-asymmetric-gait", "ch02_normal_forms",
+     "paper2-asymmetric-normal-form"),
+    ("ch05_gait_control", "paper6-gain-A", "ch01_transitions", "paper1-symmetric-branches"),
+    ("ch06_musculoskeletal", "paper7-unstable", "ch01_transitions", "paper1-symmetric-branches")])
 def test_a_study_key_follows_the_inputs_of_the_studies_it_loads(monkeypatch, module, name,
                                                                  upstream_module, upstream):
-    mod = importlib.import_module(f"walkerlab.studies.{module}")
-    up = importlib.import_module(f"walkerlab.studies.{upstream_module}")
+    mod = importlib.import_module(f"walkerbook.studies.{module}")
+    up = importlib.import_module(f"walkerbook.studies.{upstream_module}")
     before = study_key(mod.STUDIES, mod._inputs_digest, name)
     fn, inputs = up.STUDIES[upstream]
     monkeypatch.setitem(up.STUDIES, upstream, (fn, dict(inputs, changed=1)))
@@ -170,8 +205,8 @@ def test_a_study_key_follows_the_inputs_of_the_studies_it_loads(monkeypatch, mod
 
 
 def test_the_library_digest_is_fixed_when_the_studies_are_imported():
-    code = ("import walkerlab.studies as s; i = s.library_digest.cache_info(); "
+    code = ("import walkerbook.studies as s; i = s.library_digest.cache_info(); "
             "print(i.currsize, i.hits)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
-    assert out == ["1", "0"]          # computed once at import, before any study asked
+    assert out == [str(len(MODULES)), "0"]   # once per chapter at import, before any study asked

@@ -7,12 +7,11 @@ import pytest
 
 import walkerlab as wl
 from walkerlab.conformance import ConformanceError, check_kernels, check_monodromy
-from walkerlab.gaits import GaitRecord, load_gait, stride_map
-from walkerlab.mechanics.walker_lagrange import compare_with_kane
-from walkerlab.models.walker import (extended_2d_walker, walker_2d, walker_3d,
-                                     walker_from_parameters)
-from walkerlab.reference_gaits import (designed_touchdown_state, embed_2d_state, heel_contacts,
-                                       symmetric_2d)
+from walkerlab.walkers.gaits import GaitRecord, load_gait, stride_map
+from walkerlab.walkers.lagrange_check import compare_with_kane
+from walkerlab.walkers.model import extended_2d_walker, walker_2d, walker_3d, walker_from_parameters
+from walkerlab.walkers.gaits import designed_touchdown_state, embed_2d_state, heel_contacts
+from walkerbook.reference_gaits import symmetric_2d
 
 CONSERVATIVE = dict(c_hip=0.0, c_knee=0.0, c_knee_rebound=0.0, c_ground=0.0, c_ground_t=0.0,
                     k_ground_t=0.0)
@@ -156,7 +155,7 @@ def test_stored_gait_records_are_complete():
 
 
 def test_limping_gait_is_asymmetric_and_symmetric_gait_is_not(w2):
-    from walkerlab.gaits import gait_symmetry_error
+    from walkerlab.walkers.gaits import gait_symmetry_error
     limp = load_gait("2d_limping").refind()
     assert gait_symmetry_error(limp.map.system, limp.x, limp.trajectory) > 1e-3
     sym = load_gait("2d_symmetric")

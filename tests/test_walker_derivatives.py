@@ -8,8 +8,8 @@ import dataclasses
 import numpy as np
 
 from walkerlab.conformance import check_kernels, check_monodromy
-from walkerlab.gaits import load_gait, stride_map
-from walkerlab.models.walker import walker_2d
+from walkerlab.walkers.gaits import load_gait, stride_map
+from walkerlab.walkers.model import walker_2d
 
 
 def test_variational_monodromy_with_analytic_and_numerical_jacobians_agree():

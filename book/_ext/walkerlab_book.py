@@ -1,7 +1,7 @@
 """Sphinx extension of the walkerlab book: the reproduction scorecard.
 
 ``{walkerlab-scorecard}`` renders one table of every catalogued claim with the status its
-notebook computed (read from ``$WALKERLAB_RESULTS`` by :func:`walkerlab.claims.scorecard`).
+notebook computed (read from ``$WALKERLAB_RESULTS`` by :func:`walkerbook.claims.scorecard`).
 The scorecard page is read after every other page, so that records written by notebooks
 executed in the same build are seen, and it is re-read on every build.
 """
@@ -13,7 +13,7 @@ from collections import Counter
 from docutils import nodes
 from docutils.parsers.rst import Directive
 
-from walkerlab.claims import STATUSES, scorecard
+from walkerbook.claims import STATUSES, scorecard
 
 SCORECARD_DOC = "scorecard"
 COLUMNS = (("claim", "id", 10), ("thesis", "thesis", 22), ("ours", "ours", 22),

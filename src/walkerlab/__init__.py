@@ -11,7 +11,7 @@ Typical use::
     branch = wl.continuation(pmap, orbit, "gamma", ...)
 """
 
-from . import claims, control, errors, models, paths, sweep
+from . import control, errors, models, paths, sweep, walkers
 from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreManifold,
                        CorrectedMap, DiscreteMap, GrazingCircleMap, ImpactDiscontinuityMapping,
                        LyapunovSpectrum, Map, MapEvaluation, PeriodicOrbit, PoincareMap,
@@ -22,8 +22,7 @@ from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreMan
                        rotation_number, square_root_map,
                        square_root_map_scan, stroboscopic_samples, switch_branch,
                        taylor_coefficients)
-from .claims import ClaimRecorder
-from .errors import (ClaimError, ContinuationError, ConvergenceError, EventError, SweepError,
+from .errors import (ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
                      SectionError, StepSizeError, WalkerlabError, ZenoError)
 from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Integrator, Parameter,
@@ -33,8 +32,8 @@ from .hybrid import kernels
 __version__ = "0.1.0"
 
 __all__ = [
-    "Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold", "ClaimError",
-    "ClaimRecorder", "centre_manifold", "is_genuine_neimark_sacker", "neimark_sacker_angle",
+    "Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold",
+    "centre_manifold", "is_genuine_neimark_sacker", "neimark_sacker_angle",
     "observed_order",
     "taylor_coefficients",
     "ContinuationError", "ConvergenceError", "CorrectedMap", "DiscreteMap",
@@ -44,8 +43,8 @@ __all__ = [
     "EventRecord", "HybridSystem", "IntegrationError", "Integrator", "LyapunovSpectrum", "Map",
     "MapEvaluation", "MaxStepsError", "ModelError", "NonFiniteStateError", "Parameter",
     "PeriodicOrbit", "PoincareMap", "SectionError", "StepSizeError", "Trajectory",
-    "WalkerlabError", "ZenoError", "claims", "continuation", "control", "errors",
+    "WalkerlabError", "ZenoError", "continuation", "control", "errors",
     "find_periodic_orbit", "integrate", "iterated_map", "kernels", "lyapunov_spectrum",
-    "lyapunov_spectrum_map", "models", "paths", "sweep", "switch_branch", "SweepError",
+    "lyapunov_spectrum_map", "models", "paths", "sweep", "switch_branch", "SweepError", "walkers",
     "__version__",
 ]

@@ -5,17 +5,13 @@ to change. Catch :class:`WalkerlabError` to handle all of them. Errors raised wh
 integrating carry the partial result as ``error.trajectory``, so nothing computed is lost.
 """
 
-__all__ = ["WalkerlabError", "ClaimError", "ModelError", "IntegrationError", "StepSizeError",
+__all__ = ["WalkerlabError", "ModelError", "IntegrationError", "StepSizeError",
            "MaxStepsError", "NonFiniteStateError", "EventError", "ZenoError", "SectionError",
            "ConvergenceError", "ContinuationError", "SweepError"]
 
 
 class WalkerlabError(Exception):
     """Base class of every error raised by walkerlab."""
-
-
-class ClaimError(WalkerlabError, ValueError):
-    """A claim record is malformed: unknown id, wrong notebook, duplicate, or missing claims."""
 
 
 class ModelError(WalkerlabError, ValueError):

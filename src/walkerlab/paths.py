@@ -1,8 +1,10 @@
 """Where walkerlab writes generated files.
 
-All generated output goes to a build folder that git ignores. The scripts in ``scripts/``
-set the environment variables below explicitly; the defaults serve a user who runs a
-notebook by hand from a source checkout.
+The library writes only generated code (the walkers' equations and kernels, see
+:func:`walkerlab.mechanics.codegen.generated_dir`), into one folder: ``$WALKERLAB_BUILD_DIR``
+if set, else ``$XDG_CACHE_HOME/walkerlab`` (default ``~/.cache/walkerlab``). It never reads
+or writes a source checkout; the repository's scripts set ``WALKERLAB_BUILD_DIR`` to the
+checkout's ``build/``. Numba's own cache is set with ``NUMBA_CACHE_DIR``.
 """
 
 from __future__ import annotations
@@ -10,45 +12,20 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["build_dir", "checkout_dir", "results_dir"]
-
-
-def checkout_dir() -> Path:
-    """The source checkout walkerlab runs from (holding ``benchmarks/``, ``data/``).
-
-    Raises
-    ------
-    FileNotFoundError
-        When walkerlab is installed without its repository (not an editable install).
-    """
-    checkout = Path(__file__).resolve().parents[2]
-    if (checkout / "pyproject.toml").is_file() and (checkout / "src" / "walkerlab").is_dir():
-        return checkout
-    raise FileNotFoundError("walkerlab is not running from a source checkout; clone the "
-                            "repository and install it with pip install -e")
+__all__ = ["build_dir"]
 
 
 def build_dir() -> Path:
-    """Return the build folder: ``<checkout>/build`` in a source checkout, else ``./build``.
+    """The folder walkerlab writes generated files to (not created here).
 
     Returns
     -------
     pathlib.Path
-        The folder (not created here).
+        ``$WALKERLAB_BUILD_DIR``, else ``$XDG_CACHE_HOME/walkerlab``, else
+        ``~/.cache/walkerlab``.
     """
-    try:
-        return checkout_dir() / "build"
-    except FileNotFoundError:
-        return Path.cwd() / "build"
-
-
-def results_dir() -> Path:
-    """Return the folder of claim records: ``$WALKERLAB_RESULTS``, else ``build_dir()/results``.
-
-    Returns
-    -------
-    pathlib.Path
-        The folder (not created here).
-    """
-    env = os.environ.get("WALKERLAB_RESULTS")
-    return Path(env) if env else build_dir() / "results"
+    env = os.environ.get("WALKERLAB_BUILD_DIR")
+    if env:
+        return Path(env)
+    cache = os.environ.get("XDG_CACHE_HOME")
+    return (Path(cache) if cache else Path.home() / ".cache") / "walkerlab"

@@ -40,7 +40,8 @@ import numpy as np
 
 from .errors import ModelError, SweepError
 from .progress import Progress
-from .results import digest, to_jsonable, write_json_atomic
+from .io import digest
+from .io import to_jsonable, write_json_atomic
 
 __all__ = ["Grid", "grid", "sweep", "SweepResult"]
 

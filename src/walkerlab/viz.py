@@ -154,7 +154,7 @@ def draw_walker(walker, x, ax=None, *, p=None, view: str = "side", alpha: float 
 
     Parameters
     ----------
-    walker : walkerlab.models.walker.WalkerSystem
+    walker : walkerlab.walkers.model.WalkerSystem
     x : array-like
         A state of the walker.
     ax : Axes, optional

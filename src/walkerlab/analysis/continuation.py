@@ -157,7 +157,7 @@ class Branch:
         return [b for b in self.bifurcations if b.kind == kind]
 
     def to_record(self) -> "BranchRecord":
-        """The branch as plain arrays (for storage with :func:`walkerlab.results.cached`)."""
+        """The branch as plain arrays (plain data, e.g. to store as JSON)."""
         bifs = [dict(kind=b.kind, parameter=b.parameter, index=b.index, detail=b.detail,
                      z=b.point.z.tolist(), time=b.point.orbit.time,
                      multipliers=[[m.real, m.imag] for m in b.point.orbit.multipliers])

@@ -23,7 +23,7 @@ def multipliers_of(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     The eigenvalues are always of complex dtype, also when all are real (``numpy.linalg.eig``
     returns real ones then), so that stored multipliers have one form (``[re, im]`` pairs,
-    :func:`walkerlab.results.stored_complex`). The eigenvectors are as ``eig`` returns them."""
+    :func:`walkerlab.io.stored_complex`). The eigenvectors are as ``eig`` returns them."""
     vals, vecs = np.linalg.eig(A)
     order = np.lexsort((np.angle(vals), -np.round(np.abs(vals), 12)))
     return vals[order].astype(complex), vecs[:, order]

@@ -4,7 +4,7 @@ The control of papers 5 and 6 changes, once per cycle, something that enters an 
 surface or a jump map. Often that is one model parameter (the table offset of a Braille
 printer); for a walker it is a *geometric* change that moves several parameters at once —
 turning a foot about its ankle moves every contact point of that foot
-(:func:`walkerlab.gait_control.foot_rotation`). A :class:`ControlInput` states that map,
+(:func:`walkerlab.walkers.foot_control.foot_rotation`). A :class:`ControlInput` states that map,
 ``u ↦ p_c(u)`` on the parameters it touches, and its derivative, which the linearisation of
 :class:`~walkerlab.control.ControlledMap` chains with the parameter sensitivities of the
 return map: ``b = ∂P/∂p_c · dp_c/du``.

@@ -261,7 +261,7 @@ class Integrator:
             raise ZenoError(f"{where}: event {ev!r} chatters (a Zeno sequence): its bounces "
                             f"fell below event_tol={o['event_tol']:g} or {o['zeno_count']} "
                             f"consecutive event instants came less than {o['zeno_dt']:g} "
-                            "apart. With a walker map's chatter stop (walkerlab.gaits."
+                            "apart. With a walker map's chatter stop (walkerlab.walkers.gaits."
                             "CHATTER_STOP) this is a collapse: a foot bouncing on the ground. "
                             "Otherwise add a rule that ends the sequence (e.g. a resting "
                             "contact below an impact speed), lower event_tol, or raise "
@@ -351,7 +351,7 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         previous one raise :class:`~walkerlab.errors.ZenoError`. Caveat: the defaults
         catch only a sequence already at nanosecond spacing. Event instants that
         accumulate in finite time (a true Zeno point, such as a compliant walker's toe
-        chattering towards a sliding motion: see :data:`walkerlab.gaits.CHATTER_STOP`) can
+        chattering towards a sliding motion: see :data:`walkerlab.walkers.gaits.CHATTER_STOP`) can
         defeat the event location before that: a liftoff or touchdown is lost, and the
         run goes on wrongly (a foot sinking through the ground with no force). For such
         models stop earlier; the walker maps use ``zeno_dt=1e-5``, ``zeno_count=200``.

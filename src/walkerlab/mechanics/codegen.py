@@ -25,7 +25,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from ..paths import build_dir
 
-__all__ = ["GeneratedFunction", "generate_source", "load_cached_module", "generated_dir",
+__all__ = ["GeneratedFunction", "generate_source", "load_cached_module", "instantiate", "generated_dir",
            "CodegenTimes"]
 
 
@@ -154,3 +154,36 @@ def load_cached_module(stem: str, key: str, build: Callable[[], str]) -> tuple[o
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     return _import(path, name), seconds, cached
+
+
+def instantiate(template: Path, stem: str, modules: dict, key: str = ""):
+    """Instantiate a kernel template against generated modules, and import it (cached).
+
+    A template is a Python file that imports from placeholders (``from __EQUATIONS__ import
+    ...``); each placeholder ``__NAME__`` is replaced by the name of ``modules[NAME]``, and
+    the result is loaded with :func:`load_cached_module`, keyed on the instantiated source,
+    the modules' names and ``key``.
+
+    Parameters
+    ----------
+    template : pathlib.Path
+        The template file (read as text; templates are never imported themselves).
+    stem : str
+        Readable part of the generated module's name.
+    modules : dict
+        Placeholder name (without the underscores) -> the module to import from instead, in
+        the order their names enter the cache key.
+    key : str
+        Anything else the instantiated code depends on (e.g. the source of a module whose
+        functions it calls).
+
+    Returns
+    -------
+    module
+    """
+    source = template.read_text("utf-8")
+    for placeholder, module in modules.items():
+        source = source.replace(f"from __{placeholder}__ import", f"from {module.__name__} import")
+    names = "".join(module.__name__ for module in modules.values())
+    module, _, _ = load_cached_module(stem, source + names + key, lambda: source)
+    return module

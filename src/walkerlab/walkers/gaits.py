@@ -21,20 +21,22 @@ from __future__ import annotations
 
 import json
 import os
+from importlib import resources
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .analysis.orbits import PeriodicOrbit, find_periodic_orbit
-from .analysis.poincare import PoincareMap
-from .errors import ModelError, SectionError
-from .hybrid.integrate import integrate
-from .models import walker as walker_models
-from .results import stored_complex, to_jsonable, write_json_atomic
+from ..analysis.orbits import PeriodicOrbit, find_periodic_orbit
+from ..analysis.poincare import PoincareMap
+from ..errors import ModelError, SectionError
+from ..hybrid.integrate import integrate
+from . import model as walker_models
+from ..io import stored_complex, to_jsonable, write_json_atomic
 
 __all__ = ["stride_map", "settle", "GaitRecord", "save_gait", "load_gait", "DATA_DIR",
-           "FACTORIES", "gait_symmetry_error"]
+           "FACTORIES", "gait_symmetry_error", "designed_touchdown_state", "embed_2d_state",
+           "heel_contacts"]
 
 #: integrator options that stop a collapsing walker's contact chatter: 200 consecutive
 #: event instants each less than 10 µs after the previous one raise a ZenoError.
@@ -64,7 +66,9 @@ FACTORIES = {
     "walker_3d": walker_models.walker_3d,
 }
 
-DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "gaits"   # the checkout's data/
+#: the stored reference gaits: package data of :mod:`walkerlab.walkers` (``data/*.json``),
+#: written by the book's ``python -m walkerbook.reference_gaits``
+DATA_DIR = Path(str(resources.files(__package__).joinpath("data")))
 
 
 def stride_map(walker, *, symmetric: bool = False, reference=None, p=None,
@@ -210,7 +214,8 @@ class GaitRecord:
 
 
 def save_gait(record: GaitRecord, folder: str | os.PathLike | None = None) -> Path:
-    """Write ``<folder>/<name>.json`` atomically (default ``data/gaits``)."""
+    """Write ``<folder>/<name>.json`` atomically (default :data:`DATA_DIR`, the package's stored
+    gaits)."""
     folder = Path(folder) if folder is not None else DATA_DIR
     target = folder / f"{record.name}.json"
     write_json_atomic(target, asdict(record), indent=1)
@@ -218,10 +223,61 @@ def save_gait(record: GaitRecord, folder: str | os.PathLike | None = None) -> Pa
 
 
 def load_gait(name: str, folder: str | os.PathLike | None = None) -> GaitRecord:
-    """Read a stored gait by name (``data/gaits/<name>.json``)."""
+    """Read a stored gait by name (``<name>.json`` of :data:`DATA_DIR`, the package data, or of
+    ``folder``)."""
     folder = Path(folder) if folder is not None else DATA_DIR
     path = folder / f"{name}.json"
     if not path.is_file():
         known = sorted(p.stem for p in folder.glob("*.json"))
         raise ModelError(f"no stored gait {name!r} in {folder}; stored: {', '.join(known)}")
     return GaitRecord(**json.loads(path.read_text("utf-8")))
+
+
+# the probe's left-touchdown state of its symmetric gait at slope 0.06 (gait_probe.md), in its
+# own convention: angles positive forward, knee flexion positive, x down-slope, z normal
+_PROBE_Q = {1: 0.0, 3: 0.81733316, 6: 0.0, 7: 0.068855645, 8: -2.7077442e-05, 9: -0.41971079,
+            10: -6.2939716e-04}
+_PROBE_U = {1: 1.0657236, 3: -0.26246046, 6: -6.4278217e-03, 7: -1.1806250, 8: 6.2200955e-05,
+            9: -1.3032143, 10: 7.8815172e-04}
+_PROBE_ANCHOR_R = -0.2022414
+
+
+def designed_touchdown_state(walker):
+    """A designed initial condition of the 2D walker: left-foot touchdown of a symmetric
+    gait at slope 0.06 (from an independent probe), converted to walkerlab's conventions
+    (hip and torso angles change sign: here positive angles swing the foot backwards), with
+    the hip raised 0.1 µm so that the touchdown is an event of the run."""
+    flip = {6, 7, 9}
+    q = {k: (-v if k in flip else v) for k, v in _PROBE_Q.items()}
+    u = {k: (-v if k in flip else v) for k, v in _PROBE_U.items()}
+    q[3] += 1e-7
+    return walker.make_state(q, u, anchors={("R", 0): (_PROBE_ANCHOR_R, 0.0)})
+
+
+def embed_2d_state(walker2d, x2, walker3d):
+    """A 2D walker state as a state of a 3D walker (lateral coordinates zero; each foot
+    point's lateral anchor at its own lateral position)."""
+    q = {k: x2[walker2d.q_index(k)] for k in walker2d.free}
+    u = {k: x2[walker2d.nq + walker2d.q_index(k)] for k in walker2d.free}
+    sk = walker3d.skeleton(walker3d.make_state(q, u))
+    anchors = {(side, j): (x2[walker2d.anchor_index(side, 0)], sk["feet_" + side][j][1])
+               for side in "LR" for j in range(walker3d.points_per_foot)}
+    return walker3d.make_state(q, u, anchors=anchors)
+
+
+def heel_contacts(trajectory) -> list:
+    """Touchdowns and liftoffs of the heel points (foot points 2 and 3 of
+    :func:`~walkerlab.walkers.model.walker_3d` with ``heels=True``) along a trajectory.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        E.g. ``orbit.trajectory`` of a gait.
+
+    Returns
+    -------
+    list of [str, float]
+        Event name and time (s) of each heel contact change.
+    """
+    return [[e.name, float(e.t)] for e in trajectory.events
+            if e.name.startswith(("touchdown_", "liftoff_")) and e.name[-1] in "23"]

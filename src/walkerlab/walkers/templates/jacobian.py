@@ -1,12 +1,12 @@
 """Analytic derivative kernels of the walker family (a template).
 
-Not imported from the package: :mod:`walkerlab.models.walker` fills in the imports
+Not imported from the package: :mod:`walkerlab.walkers.model` fills in the imports
 ``__EQUATIONS__`` (a variant's generated equations, which include the symbolic derivatives
 ``kinematics_jac``, ``shank_frames_jac`` and ``mass_forcing_jac``) and ``__WALKER_KERNELS__``
-(the variant's hybrid kernels, ``walker_kernels_template.py``), and numba compiles and caches
+(the variant's hybrid kernels, ``kernels.py``), and numba compiles and caches
 the result per variant.
 
-The kernels differentiate exactly what the kernels of ``walker_kernels_template.py`` compute:
+The kernels differentiate exactly what the kernels of ``kernels.py`` compute:
 
 - ``jac``: ∂f/∂x of the vector field. With ``M(q) u' = f(q, u, w)`` and the loads
   ``w(q, u, anchors)`` (ground springs, knee stops, hip dampers),

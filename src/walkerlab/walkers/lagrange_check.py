@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from .walker_equations import INPUT_NAMES
+from .equations import INPUT_NAMES
 
 __all__ = ["lagrange_2d", "compare_with_kane"]
 

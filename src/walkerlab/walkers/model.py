@@ -1,8 +1,8 @@
 """The passive walker family (thesis chapter 3): 2D, planar, extended 2D and 3D walkers.
 
-Every walker comes from one Kane's-method derivation (:mod:`walkerlab.mechanics.walker_equations`)
-and one set of hybrid kernels (``walker_kernels_template.py``, with the analytic state
-Jacobian of the vector field in ``walker_jacobian_template.py``). The variants differ by which
+Every walker comes from one Kane's-method derivation (:mod:`walkerlab.walkers.equations`)
+and one set of hybrid kernels (``templates/kernels.py``, with the analytic state
+Jacobian of the vector field in ``templates/jacobian.py``). The variants differ by which
 coordinates are held fixed and by parameters — hip width, the number and position of the
 foot contact points — never by copies of the equations:
 
@@ -36,9 +36,9 @@ import sympy as sp
 
 from ..errors import ModelError
 from ..hybrid.system import Event, HybridSystem, Parameter
-from ..mechanics import walker_equations as weq
-from ..mechanics.codegen import CodegenTimes, GeneratedFunction, generate_source, \
-    load_cached_module
+from . import equations as weq
+from ..mechanics.codegen import (CodegenTimes, GeneratedFunction, generate_source, instantiate,
+                                load_cached_module)
 
 __all__ = ["PARAMETERS", "WalkerSystem", "walker_2d", "planar_walker", "extended_2d_walker",
            "walker_3d", "walker_from_parameters", "codegen_report"]
@@ -160,6 +160,9 @@ def _derivation_key(variant: str) -> str:
     return "\n".join([variant, sp.__version__, repr(_BASE_NAMES), src])
 
 
+#: the kernel templates (instantiated against the generated equations, never imported)
+TEMPLATES = Path(__file__).parent / "templates"
+
 _MODULES: dict = {}
 _TIMES: dict = {}
 
@@ -171,16 +174,9 @@ def _modules(variant: str):
     eqs, t_gen, cached = load_cached_module(f"walker_{variant}_equations",
                                             _derivation_key(variant),
                                             lambda: _equations_source(variant))
-    here = Path(__file__).parent
-    template = (here / "walker_kernels_template.py").read_text("utf-8")
-    source = template.replace("from __EQUATIONS__ import", f"from {eqs.__name__} import")
-    kern, _, _ = load_cached_module(f"walker_{variant}_kernels", source + eqs.__name__,
-                                    lambda: source)
-    template = (here / "walker_jacobian_template.py").read_text("utf-8")
-    source = (template.replace("from __EQUATIONS__ import", f"from {eqs.__name__} import")
-              .replace("from __WALKER_KERNELS__ import", f"from {kern.__name__} import"))
-    jac, _, _ = load_cached_module(f"walker_{variant}_jacobians",
-                                   source + eqs.__name__ + kern.__name__, lambda: source)
+    kern = instantiate(TEMPLATES / "kernels.py", f"walker_{variant}_kernels", {"EQUATIONS": eqs})
+    jac = instantiate(TEMPLATES / "jacobian.py", f"walker_{variant}_jacobians",
+                      {"EQUATIONS": eqs, "WALKER_KERNELS": kern})
     _TIMES[variant] = CodegenTimes(derivation=t_gen, cached=cached)
     _MODULES[variant] = (eqs, kern, jac)
     return eqs, kern, jac

@@ -3,11 +3,11 @@ studies behind the chapter.
 
 :func:`printer` and :func:`hopper` set up the two models on their stroboscopic sections with
 their periodic motions; the basins of attraction on fine grids take minutes, so the chapter
-loads them with :func:`run` (stored by :func:`walkerlab.studies.run_study` in ``data/cache/``
+loads them with :func:`run` (stored by :func:`walkerbook.studies.run_study` in ``data/cache/``
 under a hash of their inputs and of the code they run) and recomputes a few points live.
 Recompute them with::
 
-    .venv/bin/python -m walkerlab.studies.paper5          # writes data/cache/paper5-*.json
+    .venv/bin/python -m walkerbook.studies.ch04_discontinuity_control          # writes data/cache/paper5-*.json
 """
 
 from __future__ import annotations
@@ -17,12 +17,12 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..analysis.orbits import find_periodic_orbit
-from ..analysis.poincare import PoincareMap
-from ..control.discontinuity import ControlledMap, place_multipliers
-from ..control.simulation import basin_of_attraction
-from ..models.braille_printer import braille_printer
-from ..models.hopping_robot import hopping_contact, hopping_robot
+from walkerlab.analysis.orbits import find_periodic_orbit
+from walkerlab.analysis.poincare import PoincareMap
+from walkerlab.control.discontinuity import ControlledMap, place_multipliers
+from walkerlab.control.simulation import basin_of_attraction
+from walkerlab.models.braille_printer import braille_printer
+from walkerlab.models.hopping_robot import hopping_contact, hopping_robot
 from . import code_digest, run_study, study_main
 
 __all__ = ["INTEGRATOR", "printer", "hopper", "printer_basins", "hopper_basins", "STUDIES",
@@ -143,7 +143,7 @@ STUDIES = {
 
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments and the library
-    (:func:`~walkerlab.studies.library_digest`): this module and the study's name."""
+    (:func:`~walkerbook.studies.library_digest`): this module and the study's name."""
     return code_digest(sys.modules[__name__], fn.__name__)
 
 

@@ -3,12 +3,12 @@
 The 2D symmetric gait is an exact gait of the extended 2D walker for every foot width; its
 half map (with the mirror) has a heading multiplier that tends to −1 as the feet widen (the
 planar walker keeps any heading). Every function returns JSON-ready data, stored with
-:func:`walkerlab.results.cached` under a hash of its inputs, the code it depends on (the
+:func:`walkerbook.cache.cached` under a hash of its inputs, the code it depends on (the
 walker models, gaits, the normal-form module) and the stored gaits. Recompute them with::
 
-    .venv/bin/python -m walkerlab.studies.paper2          # writes data/cache/paper2-*.json
+    .venv/bin/python -m walkerbook.studies.ch02_normal_forms          # writes data/cache/paper2-*.json
 
-The map is :class:`walkerlab.foot_width.FootWidthMap` with the parameter ``ε = 1/w`` (foot
+The map is :class:`walkerlab.walkers.foot_width.FootWidthMap` with the parameter ``ε = 1/w`` (foot
 half-width ``w``, m); all Jacobians are central differences of it (the variational
 equations blow up (NaN) with the explicit integrator at ``w = 10 m`` and beyond, plain
 evaluations do not).
@@ -20,15 +20,15 @@ import sys
 
 import numpy as np
 
-from ..analysis.normal_forms import CentreManifold, centre_manifold
-from ..analysis.orbits import find_periodic_orbit, multipliers_of
-from ..errors import WalkerlabError
-from ..foot_width import FootWidthMap
-from ..gaits import load_gait
-from ..models.walker import extended_2d_walker, walker_2d
-from ..reference_gaits import embed_2d_state
+from walkerlab.analysis.normal_forms import CentreManifold, centre_manifold
+from walkerlab.analysis.orbits import find_periodic_orbit, multipliers_of
+from walkerlab.errors import WalkerlabError
+from walkerlab.walkers.foot_width import FootWidthMap
+from walkerlab.walkers.gaits import load_gait
+from walkerlab.walkers.model import extended_2d_walker, walker_2d
+from walkerlab.walkers.gaits import embed_2d_state
 from . import code_digest, compute_studies, constants_of, run_study, study_main, upstream_keys
-from .paper1 import _inputs_digest as _paper1_digest
+from .ch01_transitions import _inputs_digest as _paper1_digest
 
 __all__ = ["EXPANSION", "WIDTHS", "gait_map", "lateral_multipliers", "lateral_jacobian",
            "normal_form", "width_scan", "slow_multiplier_scan", "heading_steps", "manifold",
@@ -46,7 +46,7 @@ WIDTHS = (4.0, 3.0, 2.0, 1.5, 1.2, 1.0, 0.84, 0.7, 0.6, 0.5, 0.4, 0.3, 0.25, 0.2
 
 
 def gait_map(foot_half_width: float, symmetric: bool = True):
-    """The extended 2D walker's :class:`~walkerlab.foot_width.FootWidthMap` and the 2D symmetric
+    """The extended 2D walker's :class:`~walkerlab.walkers.foot_width.FootWidthMap` and the 2D symmetric
     gait in its coordinates (a fixed point for every foot width)."""
     rec = load_gait("2d_symmetric")
     w3 = extended_2d_walker(foot_half_width=foot_half_width)
@@ -57,7 +57,7 @@ def gait_map(foot_half_width: float, symmetric: bool = True):
 
 def lateral_multipliers(fmap: FootWidthMap, jacobian: np.ndarray) -> tuple:
     """Multipliers of the planar and lateral blocks of a Jacobian at a planar gait (split by
-    :meth:`~walkerlab.foot_width.FootWidthMap.sagittal_reflection`), by decreasing modulus."""
+    :meth:`~walkerlab.walkers.foot_width.FootWidthMap.sagittal_reflection`), by decreasing modulus."""
     vals, vecs = np.linalg.eigh(fmap.sagittal_reflection())
     out = []
     for sign in (1.0, -1.0):
@@ -234,12 +234,12 @@ def _inputs_digest(fn) -> str:
     """Paper 1's digest (the study's code and constants, the stored gaits) plus this module's
     helpers and the normal-form studies that the others start from, with the constants the
     helpers use, and the keys of the studies whose results it loads (the library is in every
-    study's key: :func:`~walkerlab.studies.library_digest`)."""
+    study's key: :func:`~walkerbook.studies.library_digest`)."""
     helpers = (gait_map, lateral_multipliers, lateral_jacobian, _convergence, manifold,
                normal_form, asymmetric_manifold, asymmetric_normal_form)
     upstream = STUDY_UPSTREAM.get(fn.__name__, ())
     return code_digest(_paper1_digest(fn), *helpers, constants_of(*helpers),
-                       *([upstream_keys("paper2", *upstream)] if upstream else []))
+                       *([upstream_keys("ch02_normal_forms", *upstream)] if upstream else []))
 
 
 def run(name: str) -> dict:

@@ -1,7 +1,7 @@
 """The extended 2D walker's return map in coordinates that stay regular as the feet widen.
 
 :class:`FootWidthMap` is the map of the paper-2 chapter (normal forms near infinite foot
-width): the stride map or half map of :func:`walkerlab.gaits.stride_map` with the inverse
+width): the stride map or half map of :func:`walkerlab.walkers.gaits.stride_map` with the inverse
 foot half-width and a foot asymmetry as its parameters.
 """
 
@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .analysis.maps import Map, MapEvaluation
-from .errors import ModelError
+from ..analysis.maps import Map, MapEvaluation
+from ..errors import ModelError
 from .gaits import stride_map
 
 __all__ = ["FootWidthMap"]
@@ -38,7 +38,7 @@ class FootWidthMap(Map):
     Parameters
     ----------
     walker : WalkerSystem
-        An extended 2D walker (:func:`~walkerlab.models.walker.extended_2d_walker`: zero hip
+        An extended 2D walker (:func:`~walkerlab.walkers.model.extended_2d_walker`: zero hip
         width, two points per foot).
     reference : array-like
         Full walker state supplying the coordinates that are not map coordinates.
@@ -49,7 +49,7 @@ class FootWidthMap(Map):
     t_max : float
         Longest allowed stride (s).
     integrator : dict, optional
-        Integrator options, on top of :data:`~walkerlab.gaits.WALKER_TOLERANCES` (with its
+        Integrator options, on top of :data:`~walkerlab.walkers.gaits.WALKER_TOLERANCES` (with its
         chatter stop).
     """
 
@@ -59,7 +59,7 @@ class FootWidthMap(Map):
         if walker.points_per_foot != 2 or walker.variant != "3d" or \
                 walker.parameter_vector()[walker.parameter_index("hip_half_width")] != 0.0:
             raise ModelError("FootWidthMap needs an extended 2D walker (zero hip width, two "
-                             "points per foot): use models.walker.extended_2d_walker")
+                             "points per foot): use walkerlab.walkers.extended_2d_walker")
         self.walker = walker
         self.inner = stride_map(walker, symmetric=symmetric, reference=reference, t_max=t_max,
                                 integrator=integrator)

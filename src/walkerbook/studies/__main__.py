@@ -1,5 +1,5 @@
-"""``python -m walkerlab.studies [--prune]``: list the stored study results that no current
-study reads (see :func:`walkerlab.studies.stale_results`), or delete them with ``--prune``."""
+"""``python -m walkerbook.studies [--prune]``: list the stored study results that no current
+study reads (see :func:`walkerbook.studies.stale_results`), or delete them with ``--prune``."""
 
 import argparse
 import sys

@@ -1,7 +1,7 @@
 """Paper 6 (low-cost control of repetitive gait): the controlled gaits behind the chapter.
 
 The gaits controlled here, each on the stride map from ``left_swing`` with the left foot
-turned about its ankle once per stride (:func:`walkerlab.gait_control.foot_control_map`):
+turned about its ankle once per stride (:func:`walkerlab.walkers.foot_control.foot_control_map`):
 
 * ``"A"``, ``"C"``: the most unstable symmetric gaits of the 2D walker that the paper-1
   slope continuation found — on the branch beyond the fold near γ = 0.078 (``A``) and on
@@ -17,7 +17,7 @@ The measured multipliers (central differences of the simulated closed loop) and 
 slice take minutes, so the chapter loads them with :func:`run` (stored under a hash of
 their inputs and code in ``data/cache/``). Recompute them with::
 
-    .venv/bin/python -m walkerlab.studies.paper6          # writes data/cache/paper6-*.json
+    .venv/bin/python -m walkerbook.studies.ch05_gait_control          # writes data/cache/paper6-*.json
 """
 
 from __future__ import annotations
@@ -28,16 +28,16 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..analysis.orbits import find_periodic_orbit
-from ..control.discontinuity import FeedbackLaw, multiplier_distance, place_multipliers
-from ..control.simulation import measure_multipliers, returns_to_orbit, simulate_control
-from ..errors import ModelError
-from ..gait_control import foot_control_map, refined_control_map, switch_audit
-from ..gaits import load_gait, stride_map
-from ..models.walker import walker_2d
-from ..results import stored_complex
-from ..sweep import grid, sweep
-from . import code_digest, paper1, run_study, study_main, upstream_keys
+from walkerlab.analysis.orbits import find_periodic_orbit
+from walkerlab.control.discontinuity import FeedbackLaw, multiplier_distance, place_multipliers
+from walkerlab.control.simulation import measure_multipliers, returns_to_orbit, simulate_control
+from walkerlab.errors import ModelError
+from walkerlab.walkers.foot_control import foot_control_map, refined_control_map, switch_audit
+from walkerlab.walkers.gaits import load_gait, stride_map
+from walkerlab.walkers.model import walker_2d
+from walkerlab.io import stored_complex
+from walkerlab.sweep import grid, sweep
+from . import code_digest, ch01_transitions as paper1, run_study, study_main, upstream_keys
 
 __all__ = ["controlled_gait", "TARGETS", "KICKS", "LIMIT", "MEASUREMENT", "design",
            "measurement_map", "gain_study", "basin_slice", "STUDIES", "run"]
@@ -259,10 +259,10 @@ STUDIES = {
 
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments and the library
-    (:func:`~walkerlab.studies.library_digest`): this module, the stored gaits, the key of
+    (:func:`~walkerbook.studies.library_digest`): this module, the stored gaits, the key of
     the paper-1 slope branches the 2D gaits start from, and the study's name."""
     return code_digest(sys.modules[__name__], *paper1.gait_files(),
-                       upstream_keys("paper1", "paper1-symmetric-branches"), fn.__name__)
+                       upstream_keys("ch01_transitions", "paper1-symmetric-branches"), fn.__name__)
 
 
 def run(name: str) -> dict:

@@ -1,6 +1,6 @@
 """Hybrid-system kernels of the musculoskeletal walker (a template).
 
-Not imported from the package: :mod:`walkerlab.models.musculoskeletal` fills in the two
+Not imported from the package: :mod:`walkerlab.walkers.musculoskeletal` fills in the two
 imports ``__EQUATIONS__`` (the generated equations of the walker with articulated feet) and
 ``__WALKER_KERNELS__`` (the passive walkers' kernel template compiled against those same
 equations), so the ground contacts, knee stops, hip dampers, events and resets are the
@@ -22,7 +22,7 @@ import numpy as np
 
 from walkerlab.hybrid import kernels as K
 from walkerlab.hybrid._nrt import borrowed, keep_alive
-from walkerlab.models.muscles import mtu_geometry, muscle_state_rates
+from walkerlab.walkers.muscles import mtu_geometry, muscle_state_rates
 from __EQUATIONS__ import (IQ1, IQ2, IQ6, IQ7, IQ8, IQ9, IQ10, IQ11, IQ12, MUS0, NMUS, NPM,  # noqa
                            NQ, NW, P_C_ANKLE, P_K_ANKLE, SHARED0, kinematics, mass_forcing,
                            shank_frames)

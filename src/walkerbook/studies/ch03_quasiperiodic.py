@@ -5,10 +5,10 @@ wall-free flow of the forced van der Pol oscillator
 (:func:`walkerlab.models.van_der_pol_impact`): the invariant curve on two stroboscopic
 sections, its rotation number, the grazing point, the discontinuity mapping and the
 paper-4 circle map. The sweeps past grazing (:func:`post_grazing_scan`,
-:func:`predicted_scan`) take minutes and are stored with :func:`walkerlab.results.cached`
+:func:`predicted_scan`) take minutes and are stored with :func:`walkerbook.cache.cached`
 (:func:`run`). Recompute them with::
 
-    .venv/bin/python -m walkerlab.studies.paper3          # writes data/cache/paper3-*.json
+    .venv/bin/python -m walkerbook.studies.ch03_quasiperiodic          # writes data/cache/paper3-*.json
 
 Sections: ``θ_g`` is the forcing phase of the grazing point; the attractor is recorded on
 the section ``θ_m = θ_g − π`` half a period before it, so that every impact happens in the
@@ -24,16 +24,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.grazing import (CorrectedMap, GrazingCircleMap, GrazingPoint,
-                                ImpactDiscontinuityMapping, locate_grazing)
-from ..analysis.invariant_curves import (InvariantCurve, RotationCurve, fit_invariant_curve,
-                                         fit_rotation_curve, rotation_number,
-                                         stroboscopic_samples)
-from ..analysis.lyapunov import lyapunov_spectrum, lyapunov_spectrum_map
-from ..errors import ModelError
-from ..hybrid.integrate import integrate
-from ..hybrid.system import HybridSystem
-from ..models.impact_oscillator import van_der_pol_impact
+from walkerlab.analysis.grazing import (CorrectedMap, GrazingCircleMap, GrazingPoint,
+                                        ImpactDiscontinuityMapping, locate_grazing)
+from walkerlab.analysis.invariant_curves import (InvariantCurve, RotationCurve,
+                                                 fit_invariant_curve, fit_rotation_curve,
+                                                 rotation_number, stroboscopic_samples)
+from walkerlab.analysis.lyapunov import lyapunov_spectrum, lyapunov_spectrum_map
+from walkerlab.errors import ModelError
+from walkerlab.hybrid.integrate import integrate
+from walkerlab.hybrid.system import HybridSystem
+from walkerlab.models.impact_oscillator import van_der_pol_impact
 from . import code_digest, run_study, study_main
 
 __all__ = ["GrazingSetup", "grazing_setup", "one_iterate_jumps", "post_grazing_attractor",
@@ -314,7 +314,7 @@ STUDIES = {
 
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments and the library
-    (:func:`~walkerlab.studies.library_digest`): this module and the study's name."""
+    (:func:`~walkerbook.studies.library_digest`): this module and the study's name."""
     return code_digest(sys.modules[__name__], fn.__name__)
 
 

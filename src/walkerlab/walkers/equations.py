@@ -21,9 +21,9 @@ Applied loads enter as *inputs* ``w`` so that the generated equations are
 point, N components) and the resultant moment about the knee (N components), the knee torque
 of each leg (``+τ`` on the thigh, ``−τ`` on the shank about ``t²₂``) and the hip-damper torque
 of each leg (``+τ`` on the torso, ``−τ`` on the thigh). The force laws are evaluated
-numerically by the model kernels (:mod:`walkerlab.models.walker`).
+numerically by the model kernels (:mod:`walkerlab.walkers.model`).
 
-Articulated feet and a torso offset (paper 7, :mod:`walkerlab.models.musculoskeletal`).
+Articulated feet and a torso offset (paper 7, :mod:`walkerlab.walkers.musculoskeletal`).
 ``derive_walker(variant, feet=True)`` adds, per leg, a foot body hinged to the shank at the
 ankle point ``ankle_x s_x + ankle_z s_z`` (shank frame, from the knee) about the shank's
 ``y`` axis: left ``{lᴸ, fᴸ, 2, q11}``, right ``{lᴿ, fᴿ, 2, q12}`` (a positive angle turns the

@@ -1,9 +1,9 @@
 """Paper 1 (2D to 3D transitions): the computations behind the chapter.
 
 Every function returns JSON-ready data; the chapter stores them with
-:func:`walkerlab.results.cached` under a hash of their inputs. Recompute them with::
+:func:`walkerbook.cache.cached` under a hash of their inputs. Recompute them with::
 
-    .venv/bin/python -m walkerlab.studies.paper1          # writes data/cache/paper1-*.json
+    .venv/bin/python -m walkerbook.studies.ch01_transitions          # writes data/cache/paper1-*.json
 """
 
 from __future__ import annotations
@@ -12,17 +12,17 @@ import sys
 
 import numpy as np
 
-from ..analysis.continuation import (continuation, is_genuine_neimark_sacker, iterated_map,
-                                     neimark_sacker_angle, switch_branch)
-from ..analysis.normal_forms import centre_manifold
-from ..analysis.orbits import find_periodic_orbit, multipliers_of
-from ..errors import ContinuationError, ModelError, WalkerlabError, ZenoError
-from ..gait_measures import scuffs, swing_clearance
-from ..gaits import load_gait, stride_map
-from ..hybrid.integrate import integrate
-from ..models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
-from ..reference_gaits import embed_2d_state
-from ..results import stored_complex
+from walkerlab.analysis.continuation import (continuation, is_genuine_neimark_sacker, iterated_map,
+                                             neimark_sacker_angle, switch_branch)
+from walkerlab.analysis.normal_forms import centre_manifold
+from walkerlab.analysis.orbits import find_periodic_orbit, multipliers_of
+from walkerlab.errors import ContinuationError, ModelError, WalkerlabError, ZenoError
+from walkerlab.walkers.measures import scuffs, swing_clearance
+from walkerlab.walkers.gaits import load_gait, stride_map
+from walkerlab.hybrid.integrate import integrate
+from walkerlab.walkers.model import extended_2d_walker, planar_walker, walker_2d, walker_3d
+from walkerlab.walkers.gaits import embed_2d_state
+from walkerlab.io import stored_complex
 from . import code_digest, compute_studies, constants_of, run_study, study_main, upstream_keys
 
 __all__ = ["symmetric_branches", "limping_branch", "foot_width_scan", "relaxation",
@@ -270,7 +270,7 @@ def _kicked_runs(fmap, orbit, p: dict | None, kicks, iterates: int, keep: int) -
         stored as (re, im); a kick ``k`` starts at ``|a|`` of about ``k`` times the
         eigenvector's weight, not at ``k``); ``ended`` (a return failed), ``fell`` (that
         return has the model's ``fall`` event), ``collapsed`` (it ended in the walker map's
-        chatter stop, :data:`walkerlab.gaits.CHATTER_STOP`: a foot chattering on the ground),
+        chatter stop, :data:`walkerlab.walkers.gaits.CHATTER_STOP`: a foot chattering on the ground),
         ``error`` (its message, or None); the section
         ``points`` of the last ``keep`` iterates, the last of them the one whose return
         failed if the run ``ended``.
@@ -416,7 +416,7 @@ def gait_classification() -> dict:
     """Each stored gait's symmetries, computed from its orbit: mirror symmetry with a half
     period shift (distance of the mirrored half-stride state from the start), heading and
     lateral motion."""
-    from ..gaits import gait_symmetry_error
+    from walkerlab.walkers.gaits import gait_symmetry_error
     rows = []
     for name in GAITS + STUDY_GAITS["gait_classification"]:
         rec = load_gait(name)
@@ -1129,7 +1129,7 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
 
 def _scuffing_stride(fmap, walker, z, p) -> tuple:
     """One stride of ``fmap`` from ``z`` at parameters ``p``: its image and its scuffs
-    (:func:`~walkerlab.gait_measures.scuffs`), or ``(None, None)`` if it does not reach the
+    (:func:`~walkerlab.walkers.measures.scuffs`), or ``(None, None)`` if it does not reach the
     section."""
     try:
         ev = fmap.evaluate(z, p=p)
@@ -1193,20 +1193,20 @@ STUDIES = {
 
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments and the library
-    (:func:`~walkerlab.studies.library_digest`): its own code and helpers with the
+    (:func:`~walkerbook.studies.library_digest`): its own code and helpers with the
     constants and defaults they use, the keys of the studies whose results it loads, and the
     stored reference gaits the studies start from."""
     helpers = STUDY_HELPERS.get(fn.__name__, ())
     upstream = STUDY_UPSTREAM.get(fn.__name__, ())
     return code_digest(fn, *helpers, constants_of(fn, *helpers),
-                       *([upstream_keys("paper1", *upstream)] if upstream else []),
+                       *([upstream_keys("ch01_transitions", *upstream)] if upstream else []),
                        *gait_files(STUDY_GAITS.get(fn.__name__, ())))
 
 
 def gait_files(extra=()) -> list:
     """The files of the stored reference gaits the chapter's studies start from
     (:data:`GAITS`, then ``extra`` names)."""
-    from ..gaits import DATA_DIR
+    from walkerlab.walkers.gaits import DATA_DIR
     return [DATA_DIR / f"{name}.json" for name in GAITS + tuple(extra)]
 
 

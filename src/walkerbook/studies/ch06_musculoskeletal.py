@@ -3,7 +3,7 @@
 Every run starts from the stored symmetric gait of the passive 2D walker (``2d_symmetric``,
 just after ``left_swing``), embedded in the sagittal musculoskeletal walker with its ankles at
 zero and its muscles at rest (``MusculoskeletalWalker.from_passive_state`` of
-:mod:`walkerlab.models.musculoskeletal`), and counts the strides completed before a fall
+:mod:`walkerlab.walkers.musculoskeletal`), and counts the strides completed before a fall
 (capped). The models compared on the same perturbed starts (:data:`CONFIGS`):
 
 * ``passive``: the passive 2D walker itself (locked ankles, no muscles);
@@ -31,7 +31,7 @@ same way; the stored 3D gait (hip half-width 0.05 m) is unstable.
 The slices take minutes, so the chapter loads them with :func:`run` (stored in
 ``data/cache/`` under a hash of their inputs and code). Recompute with::
 
-    .venv/bin/python -m walkerlab.studies.paper7          # writes data/cache/paper7-*.json
+    .venv/bin/python -m walkerbook.studies.ch06_musculoskeletal          # writes data/cache/paper7-*.json
 """
 
 from __future__ import annotations
@@ -42,20 +42,21 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from .. import gaits
-from ..analysis.orbits import find_periodic_orbit
-from ..control.discontinuity import place_multipliers
-from ..control.simulation import simulate_control
-from ..errors import ModelError
-from ..gait_control import refined_control_map
-from ..gaits import load_gait
-from ..hybrid.integrate import integrate
-from ..models import muscles as muscles_module
-from ..models import musculoskeletal as msk_module
-from ..models.walker import walker_2d, walker_3d
-from ..sweep import grid, sweep
+from walkerlab.walkers import gaits
+from walkerlab.analysis.orbits import find_periodic_orbit
+from walkerlab.control.discontinuity import place_multipliers
+from walkerlab.control.simulation import simulate_control
+from walkerlab.errors import ModelError
+from walkerlab.walkers.foot_control import refined_control_map
+from walkerlab.walkers.gaits import load_gait
+from walkerlab.hybrid.integrate import integrate
+from walkerlab.walkers import muscles as muscles_module
+from walkerlab.walkers import musculoskeletal as msk_module
+from walkerlab.walkers.model import walker_2d, walker_3d
+from walkerlab.sweep import grid, sweep
 from ..paths import build_dir
-from . import code_digest, library_digest, paper1, paper6, run_study, study_main, upstream_keys
+from . import (code_digest, library_digest, ch01_transitions as paper1,
+               ch05_gait_control as paper6, run_study, study_main, upstream_keys)
 
 __all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passive_ranges", "muscles", "walker",
            "controller", "start_state", "strides_walked", "nominal_runs", "basin_slice",
@@ -98,7 +99,7 @@ def passive_ranges() -> dict:
 
 
 def muscles(strength: float = 1.0) -> tuple:
-    """The chapter's muscles (:func:`~walkerlab.models.musculoskeletal.walking_muscles`
+    """The chapter's muscles (:func:`~walkerlab.walkers.musculoskeletal.walking_muscles`
     calibrated to :func:`passive_ranges`), forces scaled by ``strength``."""
     ms = msk_module.walking_muscles(passive_ranges())
     if strength != 1.0:
@@ -252,7 +253,7 @@ def unstable_setup():
     Returns
     -------
     SimpleNamespace
-        ``gait`` (:func:`walkerlab.studies.paper6.controlled_gait` of :data:`UNSTABLE_GAIT`),
+        ``gait`` (:func:`walkerbook.studies.ch05_gait_control.controlled_gait` of :data:`UNSTABLE_GAIT`),
         ``law`` (paper 6's design for it: its unstable multiplier moved to 0.3, turns limited
         to ``paper6.LIMIT``), ``ranges`` (joint ranges of one stride of the gait) and
         ``muscle_walker`` (the sagittal musculoskeletal walker at the gait's slope, its muscles
@@ -315,7 +316,7 @@ def unstable_slice(n: int = 11, span7: float = 0.02, span9: float = 0.02) -> dic
     for config in UNSTABLE_CONFIGS:
         res = sweep(_unstable_point, grid(du7=du7, du9=du9), kwargs={"config": config},
                     name=f"paper7-unstable-{config}", store=build_dir() / "sweeps",
-                    inputs={"library": library_digest(), "study": _inputs_digest(unstable_slice)})
+                    inputs={"library": library_digest("ch06_musculoskeletal"), "study": _inputs_digest(unstable_slice)})
         out["strides"][config] = res["strides"].astype(int)
     return out
 
@@ -365,7 +366,7 @@ def muscle_variants() -> dict:
     with each muscle setting of :data:`MUSCLE_VARIANTS` (cap :data:`UNSTABLE_STRIDES`), how
     the walk ended (``end``: ``"fall"``, the model's fall event; ``"collapse"``, the chatter
     stop of :data:`INTEGRATOR` (a foot chattering on the ground, see
-    :data:`walkerlab.gaits.CHATTER_STOP`); otherwise the integration's status; ``None`` if
+    :data:`walkerlab.walkers.gaits.CHATTER_STOP`); otherwise the integration's status; ``None`` if
     it kept walking) and when (``end_time``, s)."""
     setup = unstable_setup()
     passive = setup.gait.walker
@@ -500,12 +501,12 @@ STUDIES = {
 
 def _inputs_digest(fn) -> str:
     """Hash of what a study depends on besides its arguments and the library
-    (:func:`~walkerlab.studies.library_digest`): this module, paper 6's settings and gaits
+    (:func:`~walkerbook.studies.library_digest`): this module, paper 6's settings and gaits
     of the controlled walker (with the key of the paper-1 slope branches gait C comes from),
     the stored gaits it starts from, and the study's name."""
-    from ..gaits import DATA_DIR
+    from walkerlab.walkers.gaits import DATA_DIR
     return code_digest(sys.modules[__name__], paper6, *paper1.gait_files(),
-                       upstream_keys("paper1", "paper1-symmetric-branches"),
+                       upstream_keys("ch01_transitions", "paper1-symmetric-branches"),
                        DATA_DIR / "2d_symmetric.json", DATA_DIR / "extended2d_symmetric.json",
                        fn.__name__)
 

@@ -1,8 +1,9 @@
-"""The reference gaits stored in ``data/gaits/``, and the procedures that find them.
+"""The reference gaits stored with the walker wing (package data ``walkerlab/walkers/data/``),
+and the procedures that find them.
 
 Recompute them all with::
 
-    .venv/bin/python -m walkerlab.reference_gaits            # writes data/gaits/*.json
+    .venv/bin/python -m walkerbook.reference_gaits            # writes src/walkerlab/walkers/data/*.json
 
 The tests re-find every stored gait by Newton shooting from its stored state, and recompute
 the 2D symmetric gait from its designed initial condition.
@@ -40,46 +41,14 @@ import sys
 
 import numpy as np
 
-from .analysis.continuation import Branch, continuation
-from .analysis.orbits import PeriodicOrbit, find_periodic_orbit
-from .gaits import GaitRecord, save_gait, settle, stride_map
-from .models.walker import extended_2d_walker, planar_walker, walker_2d, walker_3d
+from walkerlab.analysis.continuation import Branch, continuation
+from walkerlab.analysis.orbits import PeriodicOrbit, find_periodic_orbit
+from walkerlab.walkers.gaits import (GaitRecord, designed_touchdown_state, embed_2d_state,
+                                     save_gait, settle, stride_map)
+from walkerlab.walkers.model import extended_2d_walker, planar_walker, walker_2d, walker_3d
 
-__all__ = ["designed_touchdown_state", "embed_2d_state", "symmetric_2d", "limping_2d",
-           "planar_symmetric", "extended2d_symmetric", "toe_line_3d", "heels_3d",
-           "heel_contacts", "compute_all"]
-
-# the probe's left-touchdown state of its symmetric gait at slope 0.06 (gait_probe.md), in its
-# own convention: angles positive forward, knee flexion positive, x down-slope, z normal
-_PROBE_Q = {1: 0.0, 3: 0.81733316, 6: 0.0, 7: 0.068855645, 8: -2.7077442e-05, 9: -0.41971079,
-            10: -6.2939716e-04}
-_PROBE_U = {1: 1.0657236, 3: -0.26246046, 6: -6.4278217e-03, 7: -1.1806250, 8: 6.2200955e-05,
-            9: -1.3032143, 10: 7.8815172e-04}
-_PROBE_ANCHOR_R = -0.2022414
-
-
-def designed_touchdown_state(walker):
-    """A designed initial condition of the 2D walker: left-foot touchdown of a symmetric
-    gait at slope 0.06 (from an independent probe), converted to walkerlab's conventions
-    (hip and torso angles change sign: here positive angles swing the foot backwards), with
-    the hip raised 0.1 µm so that the touchdown is an event of the run."""
-    flip = {6, 7, 9}
-    q = {k: (-v if k in flip else v) for k, v in _PROBE_Q.items()}
-    u = {k: (-v if k in flip else v) for k, v in _PROBE_U.items()}
-    q[3] += 1e-7
-    return walker.make_state(q, u, anchors={("R", 0): (_PROBE_ANCHOR_R, 0.0)})
-
-
-def embed_2d_state(walker2d, x2, walker3d):
-    """A 2D walker state as a state of a 3D walker (lateral coordinates zero; each foot
-    point's lateral anchor at its own lateral position)."""
-    q = {k: x2[walker2d.q_index(k)] for k in walker2d.free}
-    u = {k: x2[walker2d.nq + walker2d.q_index(k)] for k in walker2d.free}
-    sk = walker3d.skeleton(walker3d.make_state(q, u))
-    anchors = {(side, j): (x2[walker2d.anchor_index(side, 0)], sk["feet_" + side][j][1])
-               for side in "LR" for j in range(walker3d.points_per_foot)}
-    return walker3d.make_state(q, u, anchors=anchors)
-
+__all__ = ["symmetric_2d", "limping_2d", "planar_symmetric", "extended2d_symmetric",
+           "toe_line_3d", "heels_3d", "compute_all"]
 
 def symmetric_2d(**parameters) -> GaitRecord:
     """The 2D walker's symmetric gait (default slope 0.06)."""
@@ -121,7 +90,7 @@ def _continue_in_hip_width(orbit: PeriodicOrbit, hip_half_width: float, make_wal
     Parameters
     ----------
     orbit : PeriodicOrbit
-        The gait, a fixed point of a half map (:func:`~walkerlab.gaits.stride_map`).
+        The gait, a fixed point of a half map (:func:`~walkerlab.walkers.gaits.stride_map`).
     hip_half_width : float
         Target hip half-width (m).
     make_walker : callable
@@ -195,24 +164,6 @@ def toe_line_3d(hip_half_width: float = 0.05, foot_half_width: float = 0.2,
                                  f"walker's gait ({len(branch)} points), Newton on the half map")
 
 
-def heel_contacts(trajectory) -> list:
-    """Touchdowns and liftoffs of the heel points (foot points 2 and 3 of
-    :func:`~walkerlab.models.walker.walker_3d` with ``heels=True``) along a trajectory.
-
-    Parameters
-    ----------
-    trajectory : Trajectory
-        E.g. ``orbit.trajectory`` of a gait.
-
-    Returns
-    -------
-    list of [str, float]
-        Event name and time (s) of each heel contact change.
-    """
-    return [[e.name, float(e.t)] for e in trajectory.events
-            if e.name.startswith(("touchdown_", "liftoff_")) and e.name[-1] in "23"]
-
-
 def heels_3d(hip_half_width: float = 0.05, foot_half_width: float = 0.2,
              heel_x: float = -0.02, progress: bool = True) -> GaitRecord:
     """The 3D walker with heels: a symmetric heel-strike gait.
@@ -263,7 +214,8 @@ def heels_3d(hip_half_width: float = 0.05, foot_half_width: float = 0.2,
 
 
 def compute_all(folder=None) -> list:
-    """Recompute every reference gait and write it to ``folder`` (default ``data/gaits``)."""
+    """Recompute every reference gait and write it to ``folder`` (default the package data folder,
+    :data:`walkerlab.walkers.gaits.DATA_DIR`)."""
     paths = []
     for make in (symmetric_2d, limping_2d, planar_symmetric, extended2d_symmetric,
                  toe_line_3d, heels_3d):
@@ -275,7 +227,7 @@ def compute_all(folder=None) -> list:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description="recompute the reference gaits in data/gaits")
+    parser = argparse.ArgumentParser(description="recompute the stored reference gaits of walkerlab.walkers")
     parser.add_argument("--folder", default=None)
     args = parser.parse_args(argv)
     compute_all(args.folder)

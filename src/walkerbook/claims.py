@@ -31,18 +31,24 @@ from typing import Mapping
 
 import numpy as np
 
-from .errors import ClaimError
+from walkerlab.errors import WalkerlabError
+from walkerlab.io import write_json_atomic
+
 from .paths import results_dir
-from .results import write_json_atomic
 
 __all__ = [
     "STATUSES",
     "Claim",
+    "ClaimError",
     "ClaimRecorder",
     "catalogue",
     "load_records",
     "scorecard",
 ]
+
+class ClaimError(WalkerlabError, ValueError):
+    """A claim record is malformed: unknown id, wrong notebook, duplicate, or missing claims."""
+
 
 #: The three statuses a claim can have, best first.
 STATUSES = ("reproduced", "partial", "not reproduced")
@@ -50,7 +56,7 @@ STATUSES = ("reproduced", "partial", "not reproduced")
 
 @lru_cache(maxsize=1)
 def _catalogue() -> tuple[dict, ...]:
-    text = resources.files("walkerlab").joinpath("claims_catalogue.json").read_text("utf-8")
+    text = resources.files(__package__).joinpath("claims_catalogue.json").read_text("utf-8")
     return tuple(json.loads(text)["claims"])
 
 
@@ -121,7 +127,7 @@ class ClaimRecorder:
     notebook : str
         The notebook stem (file name without ``.ipynb``); it must own claims in the catalogue.
     directory : str or pathlib.Path, optional
-        Where to write; default :func:`walkerlab.paths.results_dir`.
+        Where to write; default :func:`walkerbook.paths.results_dir`.
 
     Raises
     ------
@@ -241,7 +247,7 @@ def load_records(directory: str | os.PathLike | None = None) -> dict[str, dict]:
     Parameters
     ----------
     directory : str or pathlib.Path, optional
-        Default :func:`walkerlab.paths.results_dir`.
+        Default :func:`walkerbook.paths.results_dir`.
 
     Returns
     -------
@@ -277,7 +283,7 @@ def scorecard(directory: str | os.PathLike | None = None) -> list[dict]:
     Parameters
     ----------
     directory : str or pathlib.Path, optional
-        Default :func:`walkerlab.paths.results_dir`.
+        Default :func:`walkerbook.paths.results_dir`.
 
     Returns
     -------

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import ModelError, ZenoError
+from ..errors import ModelError, ZenoError
 from .gaits import WALKER_TOLERANCES
-from .hybrid.integrate import integrate
+from ..hybrid.integrate import integrate
 
 __all__ = ["scuffs", "swing_clearance"]
 
@@ -58,7 +58,7 @@ def swing_clearance(walker, x0, duration: float, *, p=None, samples_per_second: 
     -----
     A motion that ends in a Zeno sequence (:class:`~walkerlab.errors.ZenoError`: for a
     walker, typically a collapse in which a foot chatters on the ground, stopped by
-    :data:`walkerlab.gaits.CHATTER_STOP`) is measured up to its end.
+    :data:`walkerlab.walkers.gaits.CHATTER_STOP`) is measured up to its end.
 
     Raises
     ------

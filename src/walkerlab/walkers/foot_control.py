@@ -27,13 +27,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .analysis.orbits import PeriodicOrbit, find_periodic_orbit
-from .control.discontinuity import ControlledMap
-from .control.inputs import RotationInput
-from .control.simulation import ControlRun
-from .errors import ModelError
+from ..analysis.orbits import PeriodicOrbit, find_periodic_orbit
+from ..control.discontinuity import ControlledMap
+from ..control.inputs import RotationInput
+from ..control.simulation import ControlRun
+from ..errors import ModelError
 from .gaits import stride_map
-from .models.walker import WalkerSystem
+from .model import WalkerSystem
 
 __all__ = ["ANKLE", "FOOT_AXES", "foot_rotation", "foot_control_map", "refined_control_map",
            "SwitchAudit", "switch_audit"]

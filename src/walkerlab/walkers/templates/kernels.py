@@ -1,6 +1,6 @@
 """Hybrid-system kernels of the walker family (a template).
 
-This file is not imported from the package: :mod:`walkerlab.models.walker` copies it next to
+This file is not imported from the package: :mod:`walkerlab.walkers.model` copies it next to
 the generated equations of a walker variant, replacing the import of ``__EQUATIONS__`` by
 that module, so that numba compiles and caches it with the variant's constants (``NQ``, the
 state indices ``IQ*``, the parameter indices ``P_*``).

@@ -6,10 +6,10 @@ the 3D passive walker: feet that can move relative to the shanks (ankle joints i
 locked ankles), four contact points per foot, a torso centre of mass off the hip line, and
 muscles, with the parameters of limbs, joints, muscles and foot points. This module builds
 that model from the *same* Kane's-method derivation as the passive walkers
-(:func:`walkerlab.mechanics.walker_equations.derive_walker` with ``feet=True,
+(:func:`walkerlab.walkers.equations.derive_walker` with ``feet=True,
 torso_offset=True``) and the *same* contact, knee-stop, hip-damper and event kernels (the
 passive walkers' kernel template, compiled against the extended equations), adding only the
-muscle states and torques (``musculoskeletal_kernels_template.py``, :mod:`.muscles`).
+muscle states and torques (``templates/musculoskeletal.py``, :mod:`.muscles`).
 
 Choices (each parameter's source is in :data:`EXTRA_PARAMETERS` and the table of
 :meth:`~walkerlab.HybridSystem.parameter_table`):
@@ -36,17 +36,16 @@ from __future__ import annotations
 
 import inspect
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import numpy as np
 import sympy as sp
 
 from ..errors import ModelError
 from ..hybrid.system import Parameter
-from ..mechanics import walker_equations as weq
-from ..mechanics.codegen import generate_source, GeneratedFunction, load_cached_module
+from . import equations as weq
+from ..mechanics.codegen import GeneratedFunction, generate_source, instantiate, load_cached_module
 from . import muscles as mus
-from .walker import PARAMETERS as WALKER_PARAMETERS, WalkerSystem, _events
+from .model import PARAMETERS as WALKER_PARAMETERS, TEMPLATES, WalkerSystem, _events
 
 __all__ = ["EXTRA_PARAMETERS", "MUSCLES", "MusculoskeletalWalker", "musculoskeletal_walker",
            "lower_leg_split", "FOOT_POINTS", "WALKER_MASS", "LEG_LENGTH", "joint_ranges",
@@ -216,17 +215,10 @@ def _modules(variant: str, nmus: int):
                                               repr(_WALKER_NAMES + _EXTRA_NAMES + _SHARED_NAMES),
                                               repr(mus.MUSCLE_FIELDS), src]),
                                    lambda: _equations_source(variant, nmus))
-    here = Path(__file__).parent
-    wtemplate = (here / "walker_kernels_template.py").read_text("utf-8")
-    wsource = wtemplate.replace("from __EQUATIONS__ import", f"from {eqs.__name__} import")
-    wkern, _, _ = load_cached_module(f"musculo_{variant}_walker_kernels", wsource + eqs.__name__,
-                                     lambda: wsource)
-    template = (here / "musculoskeletal_kernels_template.py").read_text("utf-8")
-    source = (template.replace("from __EQUATIONS__ import", f"from {eqs.__name__} import")
-              .replace("from __WALKER_KERNELS__ import", f"from {wkern.__name__} import"))
-    kern, _, _ = load_cached_module(f"musculo_{variant}_kernels",
-                                    source + eqs.__name__ + wkern.__name__
-                                    + inspect.getsource(mus), lambda: source)
+    wkern = instantiate(TEMPLATES / "kernels.py", f"musculo_{variant}_walker_kernels",
+                        {"EQUATIONS": eqs})
+    kern = instantiate(TEMPLATES / "musculoskeletal.py", f"musculo_{variant}_kernels",
+                       {"EQUATIONS": eqs, "WALKER_KERNELS": wkern}, key=inspect.getsource(mus))
     _MODULES[key] = (eqs, wkern, kern)
     return _MODULES[key]
 
@@ -240,7 +232,7 @@ class MusculoskeletalWalker(WalkerSystem):
     side (L, R) and muscle the activation ``a_<side>_<muscle>`` and CE length
     ``lce_<side>_<muscle>``.
 
-    Extra attributes: ``muscles`` (:class:`~walkerlab.models.muscles.MuscleSpec` tuple),
+    Extra attributes: ``muscles`` (:class:`~walkerlab.walkers.muscles.MuscleSpec` tuple),
     ``walker_kernels`` (the passive walkers' kernels compiled for these equations).
     """
 
@@ -439,7 +431,7 @@ _GROUND = {q.name: replace(q, value=2 * q.value, source=_PAIR)
 def walking_muscles(ranges: dict, muscles=None, sol_tone: float = 0.2, gas_tone: float = 0.1,
                     gain: float = 80.0):
     """The muscles of the chapter's gait: reference angles calibrated to the joint ranges of
-    the passive gait (:func:`~walkerlab.models.muscles.calibrate_references`), so that no
+    the passive gait (:func:`~walkerlab.walkers.muscles.calibrate_references`), so that no
     muscle is stretched passively along it, and a stance and swing stretch reflex of gain
     ``gain`` beyond ``l_opt`` on the ankle muscles (SOL, GAS, TA), with a tonic stance drive
     of the plantarflexors (``sol_tone``, ``gas_tone``). The other muscles stay at the

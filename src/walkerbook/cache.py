@@ -1,0 +1,78 @@
+"""Hash-keyed results: the book's heavy computations stored once under a hash of their inputs.
+
+A chapter that needs more than its time budget computes a coarse version live and loads the
+full one with :func:`cached`, which stores a JSON file (no pickle) in ``data/cache/`` of the
+checkout, named after the computation and a hash of its inputs: a change of any input is a
+different file, so a stale result is never used. Set ``WALKERLAB_RECOMPUTE=1`` (or a
+comma-separated list of names) to recompute and overwrite; the README lists each cached
+result with its command.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+from typing import Callable
+
+from walkerlab.errors import WalkerlabError
+from walkerlab.io import digest, to_jsonable, write_json_atomic
+
+from .paths import checkout_dir
+
+__all__ = ["cached", "cache_path", "CACHE_DIR"]
+
+#: the stored results of the book's studies (the checkout's ``data/cache``)
+CACHE_DIR = checkout_dir() / "data" / "cache"
+
+
+def cache_path(name: str, inputs: dict, folder=None) -> Path:
+    """Where the result of ``name`` for ``inputs`` is (or would be) stored."""
+    folder = Path(folder) if folder is not None else CACHE_DIR
+    return folder / f"{name}-{digest(name, inputs)}.json"
+
+
+def _recompute(name: str) -> bool:
+    flag = os.environ.get("WALKERLAB_RECOMPUTE", "")
+    return flag == "1" or name in {s.strip() for s in flag.split(",") if s.strip()}
+
+
+def cached(name: str, inputs: dict, compute: Callable[[], dict], *, folder=None) -> dict:
+    """The result of ``compute()`` for ``inputs``, from the cache or computed and stored.
+
+    Parameters
+    ----------
+    name : str
+        Name of the computation (file-name safe).
+    inputs : dict
+        Everything the result depends on (JSON-serialisable after :func:`to_jsonable`).
+    compute : callable
+        Returns a dict of JSON-serialisable values.
+    folder : path, optional
+        Default ``data/cache``.
+
+    Returns
+    -------
+    dict
+        The result, with ``_inputs``, ``_seconds`` (wall time of the computation),
+        ``_cpu_seconds`` (its CPU time: the fair figure when the machine was shared) and
+        ``_from_cache`` added.
+    """
+    path = cache_path(name, inputs, folder)
+    if path.is_file() and not _recompute(name):
+        try:
+            data = json.loads(path.read_text("utf-8"))
+        except json.JSONDecodeError as exc:
+            raise WalkerlabError(f"cached result {path} is corrupt ({exc}); delete it or set "
+                                 f"WALKERLAB_RECOMPUTE={name}") from exc
+        data["_from_cache"] = True
+        return data
+    start, cpu = time.perf_counter(), time.process_time()
+    data = to_jsonable(compute())
+    data["_inputs"] = to_jsonable(inputs)
+    data["_seconds"] = time.perf_counter() - start
+    data["_cpu_seconds"] = time.process_time() - cpu
+    write_json_atomic(path, data)
+    data["_from_cache"] = False
+    return data
