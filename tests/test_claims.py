@@ -98,3 +98,17 @@ def test_corrupt_or_invalid_records_raise(tmp_path):
     (tmp_path / "bad.json").write_text(json.dumps([{"id": "P1.cost", "status": "done"}]))
     with pytest.raises(ClaimError, match="has status"):
         load_records(tmp_path)
+
+
+def test_a_verdict_reports_every_criterion_and_records_its_status(tmp_path):
+    from walkerbook.claims import Criterion, Verdict
+    v = Verdict("P1.period", "1.42 s", (Criterion("within 10 % of 1.5 s", True, "1.42 s"),
+                                        Criterion("limping within 10 %", False, "1.80 s")))
+    assert v.status == "partial" and v.checks == {"within 10 % of 1.5 s": True,
+                                                  "limping within 10 %": False}
+    text = v.report()
+    assert "PASS  within 10 % of 1.5 s  [1.42 s]" in text and "FAIL  limping" in text
+    rec = ClaimRecorder(NB, tmp_path)
+    assert rec.record(v).status == "partial"
+    with pytest.raises(ClaimError, match="single boolean"):
+        Criterion("x", 1.0)

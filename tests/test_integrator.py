@@ -503,3 +503,37 @@ def test_prepared_integrator_gives_integrates_results_run_after_run(garcia, garc
         wl.Integrator(garcia, rtol=0.0)
     with pytest.raises(wl.ModelError, match="t_span must advance"):
         prepared.run(x0, -1.0)
+
+
+def test_options_are_one_value_merged_over_the_models_own_defaults(garcia, garcia_orbit):
+    x0 = np.array(garcia_orbit.z)
+    opts = wl.IntegratorOptions(rtol=1e-9, atol=1e-11, terminal={"heelstrike": 2})
+    as_value = wl.integrate(garcia, x0, 10.0, options=opts)
+    as_keywords = wl.integrate(garcia, x0, 10.0, rtol=1e-9, atol=1e-11, terminal={"heelstrike": 2})
+    as_mapping = wl.integrate(garcia, x0, 10.0, options={"rtol": 1e-9, "atol": 1e-11},
+                              terminal={"heelstrike": 2})
+    assert np.array_equal(as_value.x, as_keywords.x) and np.array_equal(as_mapping.x, as_keywords.x)
+    assert wl.Integrator(garcia, opts).options == opts
+    # a model's own defaults apply under the caller's options, and a value is used whole
+    import dataclasses
+    stiff = dataclasses.replace(garcia, integrator_defaults={"rtol": 1e-9, "atol": 1e-11,
+                                                             "terminal": {"heelstrike": 2}})
+    assert np.array_equal(wl.integrate(stiff, x0, 10.0).x, as_keywords.x)
+    assert wl.Integrator(stiff, rtol=1e-8).options.rtol == 1e-8
+    assert wl.Integrator(stiff, rtol=1e-8).options.atol == 1e-11
+    assert wl.Integrator(stiff, wl.IntegratorOptions()).options == wl.IntegratorOptions()
+    assert wl.IntegratorOptions.resolve(stiff, save_steps=False).terminal == {"heelstrike": 2}
+    with pytest.raises(TypeError, match="unknown integrator options"):
+        opts.replace(rtoll=1.0)
+    with pytest.raises(TypeError, match="unknown integrator options"):
+        wl.Integrator(dataclasses.replace(garcia, integrator_defaults={"tol": 1.0}))
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"rtol": -1.0}, "rtol and atol must be positive"), ({"samples": 0}, "samples must be"),
+    ({"event_tol": float("nan")}, "event_tol must be finite"),
+    ({"zeno_dt": -1.0}, "zeno_dt must be finite and >= 0"), ({"max_step": 0.0}, "max_step"),
+    ({"max_events": 0}, "max_events must be >= 1")])
+def test_options_out_of_range_are_refused_with_their_name(bad, match):
+    with pytest.raises(wl.ModelError, match=match):
+        wl.IntegratorOptions(**bad)

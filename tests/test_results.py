@@ -64,3 +64,13 @@ def test_multipliers_are_complex_even_when_all_are_real():
     assert vals.dtype == complex
     np.testing.assert_array_equal(vals, [-2.0, 1.0, 0.5])
     assert stored_complex(to_jsonable(vals)).tolist() == vals.tolist()
+
+
+def test_stored_only_refuses_to_compute_a_missing_result(tmp_path, monkeypatch):
+    monkeypatch.setenv("WALKERLAB_STORED_ONLY", "1")
+    with pytest.raises(WalkerlabError, match="is not stored for the current code"):
+        cached("demo", {"a": 1}, lambda: {"x": 1}, folder=tmp_path)
+    monkeypatch.delenv("WALKERLAB_STORED_ONLY")
+    assert cached("demo", {"a": 1}, lambda: {"x": 1}, folder=tmp_path)["x"] == 1
+    monkeypatch.setenv("WALKERLAB_STORED_ONLY", "1")
+    assert cached("demo", {"a": 1}, lambda: {"x": 2}, folder=tmp_path)["x"] == 1

@@ -4,8 +4,10 @@ A chapter that needs more than its time budget computes a coarse version live an
 full one with :func:`cached`, which stores a JSON file (no pickle) in ``data/cache/`` of the
 checkout, named after the computation and a hash of its inputs: a change of any input is a
 different file, so a stale result is never used. Set ``WALKERLAB_RECOMPUTE=1`` (or a
-comma-separated list of names) to recompute and overwrite; the README lists each cached
-result with its command.
+comma-separated list of names) to recompute and overwrite, or ``WALKERLAB_STORED_ONLY=1`` to
+raise instead of computing a result that is not stored (so that a book build or a notebook run
+never starts an hour-long study by accident); the README lists each cached result with its
+command.
 """
 
 from __future__ import annotations
@@ -60,6 +62,10 @@ def cached(name: str, inputs: dict, compute: Callable[[], dict], *, folder=None)
         ``_from_cache`` added.
     """
     path = cache_path(name, inputs, folder)
+    if not path.is_file() and os.environ.get("WALKERLAB_STORED_ONLY") == "1":
+        raise WalkerlabError(f"{name} is not stored for the current code ({path.name}); compute "
+                             "it with python -m walkerbook.studies.<chapter> " + name
+                             + ", or unset WALKERLAB_STORED_ONLY to compute it here")
     if path.is_file() and not _recompute(name):
         try:
             data = json.loads(path.read_text("utf-8"))

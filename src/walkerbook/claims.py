@@ -40,6 +40,8 @@ __all__ = [
     "STATUSES",
     "Claim",
     "ClaimError",
+    "Criterion",
+    "Verdict",
     "ClaimRecorder",
     "catalogue",
     "load_records",
@@ -119,6 +121,73 @@ class Claim:
         return asdict(self)
 
 
+@dataclass(frozen=True)
+class Criterion:
+    """One test a claim is judged by: what it asks, the measured value it judged, and
+    whether it passed.
+
+    Attributes
+    ----------
+    name : str
+        The test, as a sentence (with its threshold), e.g. ``"symmetric within 10 % of
+        1.5 s"``.
+    passed : bool
+    value : str
+        The measured value(s) it judged, as text with units (what a reader checks).
+    """
+
+    name: str
+    passed: bool
+    value: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.passed, (bool, np.bool_)):
+            raise ClaimError(f"criterion {self.name!r} must pass or fail with a single "
+                             f"boolean, got {type(self.passed).__name__}")
+        object.__setattr__(self, "passed", bool(self.passed))
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """A claim judged by a chapter's verdict function: the claim, our values, and every
+    criterion with its value and outcome (the status follows from them, as in
+    :meth:`ClaimRecorder.check`).
+
+    Attributes
+    ----------
+    claim : str
+        Catalogue id, e.g. ``"P1.period"``.
+    ours : str
+        Our value(s), as text with units.
+    criteria : tuple of Criterion
+    evidence : str
+        Where the evidence is (figure, study).
+    """
+
+    claim: str
+    ours: str
+    criteria: tuple
+    evidence: str = ""
+
+    @property
+    def checks(self) -> dict:
+        """Criterion name -> passed."""
+        return {c.name: c.passed for c in self.criteria}
+
+    @property
+    def status(self) -> str:
+        """``reproduced``, ``partial`` or ``not reproduced`` (see :meth:`ClaimRecorder.check`)."""
+        return _status_from_checks(self.checks)
+
+    def report(self) -> str:
+        """The claim, its status and one line per criterion (PASS/FAIL, test, value)."""
+        lines = [f"{self.claim}: {self.status} ({self.ours})"]
+        for c in self.criteria:
+            lines.append(f"  {'PASS' if c.passed else 'FAIL'}  {c.name}"
+                         + (f"  [{c.value}]" if c.value else ""))
+        return "\n".join(lines)
+
+
 class ClaimRecorder:
     """Collects the claims of one notebook and writes them as a JSON record.
 
@@ -193,6 +262,17 @@ class ClaimRecorder:
                       full_evidence, clean)
         self._claims[claim_id] = claim
         return claim
+
+    def record(self, verdict: Verdict) -> Claim:
+        """Record a claim judged by a verdict function (:meth:`check` with its values).
+
+        Raises
+        ------
+        ClaimError
+            Unknown or duplicate id.
+        """
+        return self.check(verdict.claim, ours=verdict.ours, checks=verdict.checks,
+                          evidence=verdict.evidence)
 
     def not_attempted(self, claim_id: str, reason: str) -> Claim:
         """Record a claim the notebook does not (yet) address: status ``not reproduced``.

@@ -25,7 +25,7 @@ from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreMan
 from .errors import (ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
                      SectionError, StepSizeError, WalkerlabError, ZenoError)
-from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Integrator, Parameter,
+from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Integrator, IntegratorOptions, Parameter,
                      Trajectory, integrate)
 from .hybrid import kernels
 
@@ -40,7 +40,7 @@ __all__ = [
     "GrazingCircleMap", "ImpactDiscontinuityMapping", "fit_invariant_curve",
     "fit_rotation_curve", "locate_grazing", "rotation_number", "square_root_map",
     "square_root_map_scan", "stroboscopic_samples", "Event", "EventError", "EventLog",
-    "EventRecord", "HybridSystem", "IntegrationError", "Integrator", "LyapunovSpectrum", "Map",
+    "EventRecord", "HybridSystem", "IntegrationError", "Integrator", "IntegratorOptions", "LyapunovSpectrum", "Map",
     "MapEvaluation", "MaxStepsError", "ModelError", "NonFiniteStateError", "Parameter",
     "PeriodicOrbit", "PoincareMap", "SectionError", "StepSizeError", "Trajectory",
     "WalkerlabError", "ZenoError", "continuation", "control", "errors",

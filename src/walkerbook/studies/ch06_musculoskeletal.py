@@ -67,7 +67,7 @@ __all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passiv
            "HIP_3D", "passive_gait_3d", "walker_3d_muscles", "gait_3d", "STUDIES", "run", "main"]
 
 #: integrator options of every run of the chapter: tolerances and the walkers' chatter stop
-INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9, **gaits.CHATTER_STOP}
+INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9}        # on top of the walker's chatter stop
 
 #: strides after which a run counts as walking
 MAX_STRIDES = 10

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..errors import ModelError, SectionError
 from ..hybrid.integrate import integrate
+from ..hybrid.options import IntegratorOptions
 from ..hybrid.system import HybridSystem
 from .maps import Map, MapEvaluation
 
@@ -68,8 +69,11 @@ class PoincareMap(Map):
         Crossings of the section earlier than this after the start are ignored, so that a
         start slightly off the section (Newton iterates, finite differences) does not count
         as an immediate return; it must be shorter than any genuine return.
-    integrator : mapping, optional
-        Keyword arguments for :func:`walkerlab.integrate` (``rtol``, ``atol``, ``method``, ...).
+    integrator : mapping or IntegratorOptions, optional
+        Integrator options (``rtol``, ``atol``, ``method``, ...: :class:`~walkerlab.hybrid.
+        options.IntegratorOptions`); a mapping applies on top of the model's own
+        ``integrator_defaults``. The map sets ``terminal``, ``stm`` and
+        ``param_sensitivity`` itself.
     """
 
     def __init__(self, system: HybridSystem, section: str, *, period: int = 1, s0=None,
@@ -77,7 +81,7 @@ class PoincareMap(Map):
                  free: Sequence[str | int] | None = None, reference=None,
                  shift: Mapping[str, float] | None = None, p: Mapping | None = None,
                  t_max: float = 100.0, min_return_time: float = 1e-3,
-                 integrator: Mapping | None = None):
+                 integrator: Mapping | IntegratorOptions | None = None):
         if period < 1:
             raise ModelError(f"period must be >= 1, got {period}")
         self.system = system
@@ -112,7 +116,8 @@ class PoincareMap(Map):
         self._defaults = system.parameter_vector(p)
         self.t_max = float(t_max)
         self.min_return_time = float(min_return_time)
-        self.integrator = dict(integrator or {})
+        self.integrator = (integrator if isinstance(integrator, IntegratorOptions)
+                           else dict(integrator or {}))
         self.coordinate_names = tuple(system.states[i] for i in self.free)
 
     def default_parameters(self) -> np.ndarray:
@@ -155,7 +160,7 @@ class PoincareMap(Map):
                          terminal={self.arrival: self.period}, stm=jacobian,
                          param_sensitivity=params,
                          blank={self.section: self.min_return_time,
-                                self.arrival: self.min_return_time}, **self.integrator)
+                                self.arrival: self.min_return_time}, options=self.integrator)
         if traj.status != "terminal" or traj.occurrences[self.arrival] < self.period:
             raise SectionError(f"model {sys.name!r}: the section {self.arrival!r} was crossed "
                                f"{traj.occurrences[self.arrival]} of {self.period} times within "

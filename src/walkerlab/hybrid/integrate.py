@@ -6,9 +6,8 @@ See :mod:`walkerlab.hybrid.core` for the algorithm and its guarantees.
 from __future__ import annotations
 
 import functools
-import inspect
 import math
-from typing import Iterable, Mapping
+from typing import Mapping
 
 import numpy as np
 
@@ -17,11 +16,12 @@ from ..errors import (EventError, IntegrationError, MaxStepsError, ModelError,
 from . import core
 from . import kernels as K
 from .kernel_addresses import addresses_of, integrate_core_by_address
+from .options import IntegratorOptions
 from .system import HybridSystem
 from .tableaus import tableau
 from .trajectory import EventLog, Trajectory
 
-__all__ = ["Integrator", "integrate"]
+__all__ = ["Integrator", "IntegratorOptions", "integrate"]
 
 _EPS = float(np.finfo(float).eps)
 _STATUS_NAMES = {core.STATUS_END: "end", core.STATUS_TERMINAL: "terminal",
@@ -92,7 +92,7 @@ def _terminal_counts(system, terminal) -> np.ndarray:
 class Integrator:
     """A model with its integration options fixed, to be run from many starts.
 
-    ``Integrator(system, **options).run(x0, t_span, ...)`` is ``integrate(system, x0, t_span,
+    ``Integrator(system, options, **overrides).run(x0, t_span, ...)`` is ``integrate(system, x0, t_span,
     ..., **options)``, with the same results, but the options are checked and turned into the
     integrator's arrays once, so that repeated short runs (Poincaré-map evaluations, sweeps)
     pay less of ``integrate``'s fixed cost. ``integrate`` itself is this class used once.
@@ -100,64 +100,64 @@ class Integrator:
     Parameters
     ----------
     system : HybridSystem
-    **options
-        Any of :func:`integrate`'s options except the per-run ``s0``, ``p``, ``t_eval``,
-        ``blank`` and ``armed`` (which :meth:`run` takes), with the same defaults.
+    options : IntegratorOptions or mapping, optional
+        As in :func:`integrate`: merged with the model's own defaults
+        (:meth:`IntegratorOptions.resolve`).
+    **overrides
+        Single options (fields of :class:`IntegratorOptions`), applied last.
+
+    Attributes
+    ----------
+    options : IntegratorOptions
+        The options every run uses.
 
     Raises
     ------
     ModelError
         Bad options (tolerances, samples, sensitivity names, tangent shape, terminal events).
     TypeError
-        An option :func:`integrate` does not have.
+        An option :class:`IntegratorOptions` does not have.
     """
 
-    def __init__(self, system: HybridSystem, **options):
-        unknown = set(options) - set(_OPTION_DEFAULTS)
-        if unknown:
-            raise TypeError(f"unknown integrator options {sorted(unknown)}; the options are "
-                            f"{', '.join(_OPTION_DEFAULTS)}")
-        o = dict(_OPTION_DEFAULTS, **options)
-        if not (o["rtol"] > 0 and o["atol"] > 0):
-            raise ModelError(f"rtol and atol must be positive, got {o['rtol']}, {o['atol']}")
-        if o["samples"] < 1:
-            raise ModelError(f"samples must be >= 1, got {o['samples']}")
+    def __init__(self, system: HybridSystem, options: IntegratorOptions | Mapping | None = None,
+                 **overrides):
+        o = IntegratorOptions.resolve(system, options, **overrides)
         self.system = system
         self.options = o
-        self._tab = tableau(o["method"])
+        self._tab = tableau(o.method)
         n = system.n
-        self._sens_names = tuple(o["param_sensitivity"])
+        self._sens_names = tuple(o.param_sensitivity)
         self._sp_idx = np.array([system.parameter_index(q) for q in self._sens_names],
                                 dtype=np.int64)
-        if o["tangent"] is not None:
-            T0 = np.array(o["tangent"], dtype=np.float64)
+        if o.tangent is not None:
+            T0 = np.array(o.tangent, dtype=np.float64)
             if T0.ndim != 2 or T0.shape[0] != n:
                 raise ModelError(f"tangent must have shape ({n}, k), got {T0.shape}")
-        elif o["stm"]:
+        elif o.stm:
             T0 = np.eye(n)
         else:
             T0 = np.zeros((n, 0))
         self._k_state = T0.shape[1]
         self._S0 = np.ascontiguousarray(np.hstack([T0, np.zeros((n, self._sp_idx.size))]))
         fopts = np.zeros(core.N_FOPTS)
-        fopts[core.F_RTOL] = o["rtol"]
-        fopts[core.F_ATOL] = o["atol"]
-        fopts[core.F_H0] = o["first_step"] if o["first_step"] else 0.0
-        fopts[core.F_HMAX] = o["max_step"]
-        fopts[core.F_EVENT_TOL] = o["event_tol"]
-        fopts[core.F_SIMUL_TOL] = o["simultaneous_tol"]
-        fopts[core.F_ZENO_DT] = o["zeno_dt"]
+        fopts[core.F_RTOL] = o.rtol
+        fopts[core.F_ATOL] = o.atol
+        fopts[core.F_H0] = o.first_step if o.first_step else 0.0
+        fopts[core.F_HMAX] = o.max_step
+        fopts[core.F_EVENT_TOL] = o.event_tol
+        fopts[core.F_SIMUL_TOL] = o.simultaneous_tol
+        fopts[core.F_ZENO_DT] = o.zeno_dt
         self._fopts = fopts
         iopts = np.zeros(core.N_IOPTS, dtype=np.int64)
-        iopts[core.I_MAX_STEPS] = o["max_steps"]
-        iopts[core.I_MAX_EVENTS] = o["max_events"]
-        iopts[core.I_ZENO_COUNT] = o["zeno_count"]
-        iopts[core.I_SAMPLES] = o["samples"]
+        iopts[core.I_MAX_STEPS] = o.max_steps
+        iopts[core.I_MAX_EVENTS] = o.max_events
+        iopts[core.I_ZENO_COUNT] = o.zeno_count
+        iopts[core.I_SAMPLES] = o.samples
         iopts[core.I_KSTATE] = self._k_state
-        iopts[core.I_SAVE_STEPS] = bool(o["save_steps"])
-        iopts[core.I_EXTREMA] = bool(o["detect_extrema"])
+        iopts[core.I_SAVE_STEPS] = bool(o.save_steps)
+        iopts[core.I_EXTREMA] = bool(o.detect_extrema)
         self._iopts = iopts
-        self._terminal = _terminal_counts(system, o["terminal"])
+        self._terminal = _terminal_counts(system, o.terminal)
         self._kernels, self._caps = _kernel_args(system)
         self._fixed = (self._tab.A, self._tab.B, self._tab.C, self._tab.E, self._tab.E3,
                        self._tab.dense, self._tab.int_params())
@@ -194,7 +194,7 @@ class Integrator:
             te = np.ascontiguousarray(np.atleast_1d(np.asarray(t_eval, dtype=np.float64)))
             if np.any(np.diff(te) < 0) or (te.size and (te[0] < t0 or te[-1] > t_end)):
                 raise ModelError("t_eval must be increasing and inside t_span")
-        time_tol = o["time_tol"]
+        time_tol = o.time_tol
         if time_tol is None:
             time_tol = 4.0 * _EPS * max(1.0, abs(t0), abs(t_end))
         fopts = self._fopts.copy()
@@ -253,28 +253,28 @@ class Integrator:
             stats=dict(steps=counters[core.N_STEPS], accepted=counters[core.N_ACCEPTED],
                        rejected=counters[core.N_REJECTED], rhs_evaluations=counters[core.N_RHS],
                        events=counters[core.N_EVENTS]))
-        if status >= 0 or not o["raise_on_failure"]:
+        if status >= 0 or not o.raise_on_failure:
             return traj
         where = f"model {system.name!r} at t = {t:.17g}"
         if status == core.STATUS_ZENO:
             ev = names[int(info[core.N_ERR_EVENT])]
             raise ZenoError(f"{where}: event {ev!r} chatters (a Zeno sequence): its bounces "
-                            f"fell below event_tol={o['event_tol']:g} or {o['zeno_count']} "
-                            f"consecutive event instants came less than {o['zeno_dt']:g} "
-                            "apart. With a walker map's chatter stop (walkerlab.walkers.gaits."
-                            "CHATTER_STOP) this is a collapse: a foot bouncing on the ground. "
-                            "Otherwise add a rule that ends the sequence (e.g. a resting "
-                            "contact below an impact speed), lower event_tol, or raise "
-                            "zeno_count.", traj)
+                            f"fell below event_tol={o.event_tol:g} or {o.zeno_count} "
+                            f"consecutive event instants came less than {o.zeno_dt:g} "
+                            "apart. If these are the model's own integrator_defaults (as a "
+                            "walker's chatter stop is), the model ends here by design, e.g. a "
+                            "collapse with a foot bouncing on the ground. Otherwise add a rule "
+                            "that ends the sequence (e.g. a resting contact below an impact "
+                            "speed), lower event_tol, or raise zeno_count.", traj)
         if status == core.STATUS_STEP_TOO_SMALL:
             raise StepSizeError(f"{where}: the step size fell below the time resolution; the "
                                 "vector field is singular or extremely stiff there, or rtol/atol "
                                 "are unattainable.", traj)
         if status == core.STATUS_MAX_STEPS:
-            raise MaxStepsError(f"{where}: more than max_steps={o['max_steps']} steps; raise "
+            raise MaxStepsError(f"{where}: more than max_steps={o.max_steps} steps; raise "
                                 "max_steps or shorten t_span.", traj)
         if status == core.STATUS_MAX_EVENTS:
-            raise EventError(f"{where}: more than max_events={o['max_events']} events; raise "
+            raise EventError(f"{where}: more than max_events={o.max_events} events; raise "
                              "max_events or shorten t_span.", traj)
         if status == core.STATUS_NONFINITE:
             raise NonFiniteStateError(f"{where}: the state became NaN or infinite; check the "
@@ -282,16 +282,9 @@ class Integrator:
         raise IntegrationError(f"{where}: integration failed with status {status}", traj)
 
 
-def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str = "dp5",
-              rtol: float = 1e-10, atol: float = 1e-12, terminal=None, t_eval=None,
-              stm: bool = False, tangent=None, param_sensitivity: Iterable[str] = (),
-              max_step: float = np.inf, first_step: float | None = None,
-              event_tol: float = 1e-10, time_tol: float | None = None,
-              simultaneous_tol: float = 1e-11, samples: int = 4, detect_extrema: bool = True,
-              max_steps: int = 1_000_000, max_events: int = 1_000_000, zeno_dt: float = 1e-9,
-              zeno_count: int = 1000, save_steps: bool = True,
+def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, t_eval=None,
               blank: Mapping[str, float] | None = None, armed=None,
-              raise_on_failure: bool = True) -> Trajectory:
+              options: IntegratorOptions | Mapping | None = None, **overrides) -> Trajectory:
     """Integrate a hybrid system, locating and applying events.
 
     Parameters
@@ -300,63 +293,14 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     x0 : array-like or mapping
         Initial continuous state (a mapping of state names: the others are zero).
     t_span : float or (float, float)
-        Final time, or (initial, final) time; the final time must be later.
+        Final time, or (initial, final) time (s); the final time must be later.
     s0 : array-like or mapping, optional
         Initial discrete state (default: the model's defaults).
     p : array-like or mapping, optional
         Parameters (default: the model's defaults; a mapping overrides some of them).
-    method : {"dp5", "dop853"}
-        Dormand–Prince 5(4) or 8(5,3), the same pairs as scipy's RK45 and DOP853.
-    rtol, atol : float
-        Error tolerances on the state (not on the sensitivities).
-    terminal : str, sequence of str, or mapping of str to int, optional
-        Stop after the given number of occurrences of these events (the state returned is
-        the one just after the last reset).
     t_eval : array-like, optional
         Increasing times at which to return the state (from the dense output, before the
         reset when a time coincides with an event).
-    stm : bool
-        Also integrate the state-transition matrix (identity at t0), with saltation matrices
-        at events.
-    tangent : array-like (n, k), optional
-        Integrate these tangent vectors instead of the identity (Lyapunov spectra).
-    param_sensitivity : sequence of str
-        Also integrate ∂x/∂p for these parameters (with the event corrections).
-    max_step, first_step : float
-        Step-size bound and initial step (default: Hairer's automatic choice).
-    event_tol : float
-        An event fires only after its function has been more than this far on the side it
-        crosses from; also the change that re-arms an event after a reset (units of h). An
-        event with a direction that another event's reset made defined or moved by more
-        than this (a contact's liftoff guard at its touchdown) is exempt: it arms on that
-        side by any amount, so that a contact shallower than ``event_tol`` still ends
-        (except within ``event_tol`` of zero right after that reset while it moves deeper: see
-        :mod:`walkerlab.hybrid.core`).
-    time_tol : float, optional
-        Accuracy of event times (default ``4 ε max(1, |t|)``).
-    simultaneous_tol : float
-        Events whose roots lie within this time of the earliest are applied together, in
-        ascending event index.
-    samples : int
-        Sub-intervals per step on which event functions are sampled (with their time
-        derivatives, which reveal two roots inside one sub-interval).
-    detect_extrema : bool
-        Look for interior extrema of event functions (grazing contact, double roots). Turn
-        off only for speed when no event can be touched tangentially.
-    max_steps, max_events : int
-        Limits; exceeding one raises :class:`~walkerlab.errors.MaxStepsError` or
-        :class:`~walkerlab.errors.EventError`.
-    zeno_dt, zeno_count : float, int
-        ``zeno_count`` consecutive event instants each closer than ``zeno_dt`` to the
-        previous one raise :class:`~walkerlab.errors.ZenoError`. Caveat: the defaults
-        catch only a sequence already at nanosecond spacing. Event instants that
-        accumulate in finite time (a true Zeno point, such as a compliant walker's toe
-        chattering towards a sliding motion: see :data:`walkerlab.walkers.gaits.CHATTER_STOP`) can
-        defeat the event location before that: a liftoff or touchdown is lost, and the
-        run goes on wrongly (a foot sinking through the ground with no force). For such
-        models stop earlier; the walker maps use ``zeno_dt=1e-5``, ``zeno_count=200``.
-    save_steps : bool
-        Keep every accepted step point (for plots); turn off for long runs.
     blank : mapping of str to float, optional
         Ignore these events during this long after t0 (a Poincaré section one starts on).
     armed : array-like of bool or int, optional
@@ -364,12 +308,17 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         armed, ``False``/0 disarmed, 2 pending (arms as soon as the event is on the side it
         crosses from by any amount, at once if it starts there, unless it starts within
         ``event_tol`` of zero moving deeper; only for an event with a direction; see
-        :mod:`walkerlab.hybrid.core`). Bools or integers, not floats. To
-        continue a run exactly, pass the previous trajectory's ``armed`` (a state reached
-        just before an event is otherwise indistinguishable from one just after its reset).
-    raise_on_failure : bool
-        Raise a typed error on failure (default); otherwise return the partial trajectory
-        with its failure ``status``.
+        :mod:`walkerlab.hybrid.engine`). Bools or integers, not floats. To continue a run
+        exactly, pass the previous trajectory's ``armed`` (a state reached just before an
+        event is otherwise indistinguishable from one just after its reset).
+    options : IntegratorOptions or mapping, optional
+        The integrator's options (method, tolerances, terminal events, sensitivities,
+        limits, Zeno stop, ...: every field of :class:`IntegratorOptions`, documented
+        there). A mapping changes the options it names on top of the model's own defaults
+        (:attr:`HybridSystem.integrator_defaults`); an :class:`IntegratorOptions` value is
+        used whole.
+    **overrides
+        Single options, applied last, e.g. ``rtol=1e-8, terminal={"fall": 1}, stm=True``.
 
     Returns
     -------
@@ -378,7 +327,10 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     Raises
     ------
     ModelError
-        Bad inputs (sizes, names, non-finite values, a time span that does not advance).
+        Bad inputs (sizes, names, non-finite values, a time span that does not advance,
+        option values out of range).
+    TypeError
+        An option :class:`IntegratorOptions` does not have.
     IntegrationError
         Its subclasses StepSizeError, MaxStepsError, NonFiniteStateError, EventError,
         ZenoError; the partial trajectory is attached as ``error.trajectory``.
@@ -386,15 +338,10 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
     See Also
     --------
     Integrator : the same with the options prepared once, for many short runs.
+    IntegratorOptions : every option, its default and its caveats.
     """
-    arguments = locals()
-    options = {name: arguments[name] for name in _OPTION_DEFAULTS}
-    return Integrator(system, **options).run(x0, t_span, s0=s0, p=p, t_eval=t_eval,
-                                             blank=blank, armed=armed)
-
-
-#: the arguments of :func:`integrate` that :meth:`Integrator.run` takes per run
-_PER_RUN = ("s0", "p", "t_eval", "blank", "armed")
+    return Integrator(system, options, **overrides).run(x0, t_span, s0=s0, p=p, t_eval=t_eval,
+                                                        blank=blank, armed=armed)
 
 
 def _arming_codes(armed, directions: np.ndarray) -> np.ndarray:
@@ -420,9 +367,3 @@ def _arming_codes(armed, directions: np.ndarray) -> np.ndarray:
         raise ModelError(f"armed: events {undirected.tolist()} have no crossing direction, so "
                          "they cannot be pending (code 2); give 0 or 1")
     return codes
-
-
-#: :class:`Integrator`'s options and their defaults: :func:`integrate`'s own (one list)
-_OPTION_DEFAULTS = {name: arg.default
-                    for name, arg in inspect.signature(integrate).parameters.items()
-                    if arg.kind is inspect.Parameter.KEYWORD_ONLY and name not in _PER_RUN}

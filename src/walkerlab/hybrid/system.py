@@ -111,6 +111,11 @@ class HybridSystem:
     description : str, optional
     state_units : mapping, optional
         Unit of each state component, for tables and plots.
+    integrator_defaults : mapping, optional
+        The model's own integrator options (names of
+        :class:`~walkerlab.hybrid.options.IntegratorOptions`), used by every
+        :func:`~walkerlab.integrate` run and map of the model unless the caller gives others:
+        e.g. tolerances that suit its stiffness, or a Zeno stop for a contact that can chatter.
 
     Raises
     ------
@@ -134,6 +139,7 @@ class HybridSystem:
     reset_jac_p: object = None
     description: str = ""
     state_units: Mapping[str, str] = field(default_factory=dict)
+    integrator_defaults: Mapping[str, object] = field(default_factory=dict)
 
     def __post_init__(self):
         self.states = tuple(self.states)

@@ -48,9 +48,9 @@ class FootWidthMap(Map):
         Default ``ε`` (default: the walker's own foot half-width).
     t_max : float
         Longest allowed stride (s).
-    integrator : dict, optional
-        Integrator options, on top of :data:`~walkerlab.walkers.gaits.WALKER_TOLERANCES` (with its
-        chatter stop).
+    integrator : mapping, optional
+        Integrator options, on top of the walker's own defaults (tolerances and the chatter
+        stop, :data:`~walkerlab.walkers.model.WALKER_TOLERANCES`).
     """
 
     def __init__(self, walker, reference, *, symmetric: bool = True,

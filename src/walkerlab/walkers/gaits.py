@@ -32,31 +32,12 @@ from ..analysis.poincare import PoincareMap
 from ..errors import ModelError, SectionError
 from ..hybrid.integrate import integrate
 from . import model as walker_models
+from .model import CHATTER_STOP, WALKER_TOLERANCES  # re-exported: the walker's defaults
 from ..io import stored_complex, to_jsonable, write_json_atomic
 
 __all__ = ["stride_map", "settle", "GaitRecord", "save_gait", "load_gait", "DATA_DIR",
            "FACTORIES", "gait_symmetry_error", "designed_touchdown_state", "embed_2d_state",
            "heel_contacts"]
-
-#: integrator options that stop a collapsing walker's contact chatter: 200 consecutive
-#: event instants each less than 10 µs after the previous one raise a ZenoError.
-#: The chatter is the ground law's (thesis eq. 3.38), not the integrator's. At touchdown the
-#: tangential damper acts at once with ``c_ground_t`` times the toe's sliding speed, with no
-#: friction limit. A collapsing walker's toe lands sliding backwards; that force lifts the
-#: toe while it is in contact (in a probe of the kicked 2D walker about 600 times the normal
-#: force), and gravity pulls it back in flight. The motion the toe would need, sliding along
-#: the ground, is not one of the model's modes (it is a Filippov sliding motion on the
-#: ground), so the toe bounces: periods shrink from tens of microseconds towards
-#: nanoseconds and accumulate in finite time after about 10 000 touchdowns, a true Zeno
-#: point, past which the event location cannot continue correctly. Without the damper
-#: (``c_ground_t`` = 0) the same stride falls without chatter (tests/test_walker.py). A
-#: walking stride of the 2D walkers has at most 2 such consecutive instants (its scuffs:
-#: touchdown, rebound, liftoff); before the stop, a collapsing stride of paper 6's basin
-#: took 3.7 s instead of 0.14 s.
-CHATTER_STOP = {"zeno_dt": 1e-5, "zeno_count": 200}
-
-#: default integration options for walker maps: tolerances and the chatter stop
-WALKER_TOLERANCES = {"rtol": 1e-9, "atol": 1e-11, **CHATTER_STOP}
 
 #: model factories that stored gaits may name
 FACTORIES = {
@@ -86,15 +67,15 @@ def stride_map(walker, *, symmetric: bool = False, reference=None, p=None,
         Parameters of the map.
     t_max : float
         Longest allowed stride (s).
-    integrator : dict, optional
-        Integrator options, on top of :data:`WALKER_TOLERANCES` (tolerances and the
-        :data:`CHATTER_STOP`: a stride in which the walker collapses and a foot chatters on
-        the ground raises :class:`~walkerlab.errors.ZenoError`; give ``zeno_dt`` and
-        ``zeno_count`` to change it).
+    integrator : mapping or IntegratorOptions, optional
+        Integrator options, on top of the walker's own defaults
+        (:attr:`WalkerSystem.integrator_defaults`: tolerances and the :data:`CHATTER_STOP`,
+        so a stride in which the walker collapses and a foot chatters on the ground raises
+        :class:`~walkerlab.errors.ZenoError`; give ``zeno_dt`` and ``zeno_count`` to change
+        it).
     """
-    opts = dict(WALKER_TOLERANCES, **(integrator or {}))
     kw = dict(s0=walker.consistent_discrete, free=walker.section_coordinates(),
-              reference=reference, p=p, t_max=t_max, integrator=opts)
+              reference=reference, p=p, t_max=t_max, integrator=integrator)
     if symmetric:
         return PoincareMap(walker, "left_swing", arrival="right_swing",
                            transform=(walker.mirror_matrix(), walker.mirror_discrete),
@@ -117,10 +98,10 @@ def settle(walker, x0, *, s0=None, p=None, strides: int = 20, t_max_stride: floa
     SectionError
         If the walker falls (the ``fall`` event) or stops walking.
     """
-    opts = dict(WALKER_TOLERANCES, save_steps=False, **(integrator or {}))
     s0 = walker.consistent_discrete(x0, p) if s0 is None else s0
     tr = integrate(walker, x0, strides * t_max_stride, s0=s0, p=p,
-                   terminal={"left_swing": strides, "fall": 1}, raise_on_failure=False, **opts)
+                   terminal={"left_swing": strides, "fall": 1}, raise_on_failure=False,
+                   **{"save_steps": False, **(integrator or {})})
     if tr.occurrences["fall"] or tr.occurrences["left_swing"] < strides:
         raise SectionError(f"the walker did not complete {strides} strides (it fell or "
                            f"collapsed after {tr.occurrences['left_swing']}); start nearer a "

@@ -13,7 +13,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ModelError, ZenoError
-from .gaits import WALKER_TOLERANCES
 from ..hybrid.integrate import integrate
 
 __all__ = ["scuffs", "swing_clearance"]
@@ -58,7 +57,7 @@ def swing_clearance(walker, x0, duration: float, *, p=None, samples_per_second: 
     -----
     A motion that ends in a Zeno sequence (:class:`~walkerlab.errors.ZenoError`: for a
     walker, typically a collapse in which a foot chatters on the ground, stopped by
-    :data:`walkerlab.walkers.gaits.CHATTER_STOP`) is measured up to its end.
+    :data:`walkerlab.walkers.model.CHATTER_STOP`, one of the walker's integrator defaults) is measured up to its end.
 
     Raises
     ------
@@ -70,8 +69,7 @@ def swing_clearance(walker, x0, duration: float, *, p=None, samples_per_second: 
     x0 = np.asarray(x0, dtype=float)
     try:
         tr = integrate(walker, x0, duration, s0=walker.consistent_discrete(x0, p), p=p,
-                       t_eval=np.linspace(0.0, duration, n), save_steps=False,
-                       **WALKER_TOLERANCES)
+                       t_eval=np.linspace(0.0, duration, n), save_steps=False)
     except ZenoError as exc:                  # a collapse (the chatter stop): measured up to it
         tr = exc.trajectory
     heights = {side: np.array([walker.skeleton(x, p)["feet_" + side][:, 2].min()

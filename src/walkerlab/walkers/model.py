@@ -40,7 +40,7 @@ from . import equations as weq
 from ..mechanics.codegen import (CodegenTimes, GeneratedFunction, generate_source, instantiate,
                                 load_cached_module)
 
-__all__ = ["PARAMETERS", "WalkerSystem", "walker_2d", "planar_walker", "extended_2d_walker",
+__all__ = ["CHATTER_STOP", "WALKER_TOLERANCES", "PARAMETERS", "WalkerSystem", "walker_2d", "planar_walker", "extended_2d_walker",
            "walker_3d", "walker_from_parameters", "codegen_report"]
 
 _T = "thesis App. A"
@@ -93,6 +93,27 @@ PARAMETERS = (
               "thigh angle by which the swinging thigh has passed the stance thigh at the "
               "section events left_swing/right_swing"),
 )
+
+#: integrator options that stop a collapsing walker's contact chatter: 200 consecutive
+#: event instants each less than 10 µs after the previous one raise a ZenoError.
+#: The chatter is the ground law's (thesis eq. 3.38), not the integrator's. At touchdown the
+#: tangential damper acts at once with ``c_ground_t`` times the toe's sliding speed, with no
+#: friction limit. A collapsing walker's toe lands sliding backwards; that force lifts the
+#: toe while it is in contact (in a probe of the kicked 2D walker about 600 times the normal
+#: force), and gravity pulls it back in flight. The motion the toe would need, sliding along
+#: the ground, is not one of the model's modes (it is a Filippov sliding motion on the
+#: ground), so the toe bounces: periods shrink from tens of microseconds towards
+#: nanoseconds and accumulate in finite time after about 10 000 touchdowns, a true Zeno
+#: point, past which the event location cannot continue correctly. Without the damper
+#: (``c_ground_t`` = 0) the same stride falls without chatter (tests/test_walker.py). A
+#: walking stride of the 2D walkers has at most 2 such consecutive instants (its scuffs:
+#: touchdown, rebound, liftoff); before the stop, a collapsing stride of paper 6's basin
+#: took 3.7 s instead of 0.14 s.
+CHATTER_STOP = {"zeno_dt": 1e-5, "zeno_count": 200}
+
+#: a walker's own integrator defaults (:attr:`WalkerSystem.integrator_defaults`): tolerances
+#: and the chatter stop, used by every run and map of a walker unless the caller gives others
+WALKER_TOLERANCES = {"rtol": 1e-9, "atol": 1e-11, **CHATTER_STOP}
 
 _BASE_NAMES = tuple(q.name for q in PARAMETERS)
 _TOE = (0.1482, -0.4795)         # thesis App. A: (0.105, ., -0.3132) + shank COM (0.0432, -0.1663)
@@ -195,7 +216,10 @@ class WalkerSystem(HybridSystem):
     """A walker: a :class:`~walkerlab.HybridSystem` with the walker's layout and helpers.
 
     Extra attributes: ``variant``, ``points_per_foot``, ``free`` (thesis numbers of the
-    coordinates), ``equations`` (the generated module).
+    coordinates), ``equations`` (the generated module). Its ``integrator_defaults`` start
+    from :data:`WALKER_TOLERANCES` (tolerances and the :data:`CHATTER_STOP`), so
+    ``walkerlab.integrate(walker, ...)`` stops a collapse's contact chatter without being
+    told; options given to a run override them.
     """
 
     variant: str = "2d"
@@ -203,6 +227,10 @@ class WalkerSystem(HybridSystem):
     free: tuple = ()
     equations: object = None
     kernels: object = None
+
+    def __post_init__(self):
+        self.integrator_defaults = dict(WALKER_TOLERANCES, **self.integrator_defaults)
+        super().__post_init__()
 
     @property
     def nq(self) -> int:
