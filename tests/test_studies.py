@@ -210,3 +210,10 @@ def test_the_library_digest_is_fixed_when_the_studies_are_imported():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == [str(len(MODULES)), "0"]   # once per chapter at import, before any study asked
+
+
+def test_the_recompute_runs_a_study_after_those_it_loads_and_the_long_chains_first():
+    from walkerbook.studies.__main__ import _critical_paths
+    plan = {"up": ("m", (), 10.0), "down": ("m", ("up",), 100.0), "alone": ("m", (), 50.0),
+            "tail": ("m", ("down",), 5.0)}
+    assert _critical_paths(plan) == {"up": 115.0, "down": 105.0, "alone": 50.0, "tail": 5.0}

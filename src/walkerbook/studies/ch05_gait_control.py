@@ -248,6 +248,10 @@ def basin_slice(name: str = "A", axis: str = "pitch", axes=("u1", "u9"),
 
 
 #: name -> (function, default inputs) of every cached study of the chapter
+#: the stored studies of other chapters that every study of this one loads (their keys are
+#: part of each study's digest; the recompute runs them first)
+CHAPTER_UPSTREAM = ("paper1-symmetric-branches",)
+
 STUDIES = {
     "paper6-gain-A": (gain_study, {"name": "A", "steps": (3e-7, 1e-6, 6e-6)}),
     "paper6-gain-C": (gain_study, {"name": "C"}),
@@ -262,7 +266,7 @@ def _inputs_digest(fn) -> str:
     (:func:`~walkerbook.studies.library_digest`): this module, the stored gaits, the key of
     the paper-1 slope branches the 2D gaits start from, and the study's name."""
     return code_digest(sys.modules[__name__], *paper1.gait_files(),
-                       upstream_keys("ch01_transitions", "paper1-symmetric-branches"), fn.__name__)
+                       upstream_keys("ch01_transitions", *CHAPTER_UPSTREAM), fn.__name__)
 
 
 def run(name: str) -> dict:

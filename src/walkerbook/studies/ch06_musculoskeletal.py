@@ -489,6 +489,10 @@ def gait_3d(hip_half_width: float = HIP_3D, strides: int = 20, settle_strides: i
 
 
 #: name -> (function, default inputs) of every cached study of the chapter
+#: the stored studies of other chapters that every study of this one loads (their keys are
+#: part of each study's digest; the recompute runs them first)
+CHAPTER_UPSTREAM = ("paper1-symmetric-branches",)
+
 STUDIES = {
     "paper7-nominal": (nominal_runs, {}),
     "paper7-basin": (basin_slice, {}),
@@ -506,7 +510,7 @@ def _inputs_digest(fn) -> str:
     the stored gaits it starts from, and the study's name."""
     from walkerlab.walkers.gaits import DATA_DIR
     return code_digest(sys.modules[__name__], paper6, *paper1.gait_files(),
-                       upstream_keys("ch01_transitions", "paper1-symmetric-branches"),
+                       upstream_keys("ch01_transitions", *CHAPTER_UPSTREAM),
                        DATA_DIR / "2d_symmetric.json", DATA_DIR / "extended2d_symmetric.json",
                        fn.__name__)
 
