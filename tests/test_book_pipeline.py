@@ -3,6 +3,7 @@ passes the Chromium check; a failing notebook fails both nbmake and the book bui
 Chromium check fails on untypeset math and on a missing image."""
 
 import importlib.util
+import json
 import os
 import shutil
 import subprocess
@@ -89,8 +90,25 @@ def test_good_notebook_renders_and_passes_the_chromium_check(env):
     report = check_book.check(html)
     assert set(report) >= {"index.html", "notebooks/good.html"}
     assert report == {page: [] for page in report}
+    assert "tag_hide-input" in (html / "notebooks" / "good.html").read_text()  # code folded
     # the scorecard is read after the notebooks, so it shows the record written in this build
     assert "written by the pipeline test" in (html / "scorecard.html").read_text()
+
+
+def test_staging_folds_every_code_cell_behind_a_toggle_unless_told_otherwise(tmp_path):
+    nbs = tmp_path / "notebooks"
+    nbs.mkdir()
+    _notebook(nbs / "a.ipynb", "x = 1")
+    nb = json.loads((nbs / "a.ipynb").read_text())
+    nb["cells"].append({"cell_type": "code", "execution_count": None, "id": "shown",
+                        "metadata": {"tags": ["remove-input"]}, "outputs": [], "source": "y = 2"})
+    nb["cells"].append({"cell_type": "markdown", "id": "text", "metadata": {}, "source": "Text"})
+    (nbs / "a.ipynb").write_text(json.dumps(nb))
+    src = stage_book.stage(_small_book(tmp_path, ["a"]), nbs, tmp_path / "src", "off")
+    staged = json.loads((src / "notebooks" / "a.ipynb").read_text())
+    tags = [c["metadata"].get("tags") for c in staged["cells"]]
+    assert tags == [None, ["hide-input"], ["remove-input"], None]
+    assert "tags" not in json.loads((nbs / "a.ipynb").read_text())["cells"][1]["metadata"]
 
 
 def test_scorecard_page_is_read_last():
