@@ -4,6 +4,7 @@ file). Used by the stored reference gaits and by anything that stores results as
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
@@ -18,7 +19,10 @@ __all__ = ["to_jsonable", "stored_complex", "digest", "write_json_atomic"]
 
 
 def to_jsonable(value):
-    """Convert numpy scalars/arrays and complex numbers (as [re, im]) for JSON."""
+    """Convert numpy scalars/arrays and complex numbers (as [re, im]) for JSON; a dataclass
+    instance (e.g. a :class:`~walkerlab.PseudoArclength`) becomes the dict of its fields."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: to_jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
