@@ -164,3 +164,22 @@ def test_circle_map_rotation_and_exponent():
     assert abs(spec.exponents[0] - one["lyapunov"][0]) < 1e-4
     with pytest.raises(ModelError):
         cm.scan([-1e-3])
+
+
+def test_correction_order_fits_a_known_power_law_and_sets_vanishing_corrections_apart():
+    from walkerlab.analysis.grazing import correction_order, power_law_exponent
+    d = np.logspace(-8, -6, 5)
+    assert abs(power_law_exponent(d, 3.0 * d ** 0.5) - 0.5) < 1e-12
+    order = correction_order(d, 2.0 * d ** 1.5)
+    assert abs(order.exponent - 1.5) < 1e-12 and order.vanishing == []
+    assert order.exponent_with_correction == order.exponent
+    # the smallest offset's correction is rounding (the image is the smooth map's)
+    c = 2.0 * d ** 0.5
+    c[0] = 1e-20
+    order = correction_order(d, c)
+    assert order.vanishing == [d[0]] and abs(order.exponent_with_correction - 0.5) < 1e-12
+    assert order.exponent > 1                            # the vanishing point drags the full fit
+    with pytest.raises(wl.ModelError, match="at least two points"):
+        power_law_exponent([1e-6], [1e-3])
+    with pytest.raises(wl.ModelError, match="positive values"):
+        power_law_exponent([1e-6, 1e-5], [0.0, 1e-3])

@@ -45,7 +45,91 @@ from ..numerics import central_difference
 from .maps import DiscreteMap, Map, MapEvaluation
 
 __all__ = ["GrazingPoint", "locate_grazing", "ImpactDiscontinuityMapping", "CorrectedMap",
-           "square_root_map", "square_root_map_scan", "SquareRootScan", "GrazingCircleMap"]
+           "square_root_map", "square_root_map_scan", "SquareRootScan", "GrazingCircleMap",
+           "power_law_exponent", "CorrectionOrder", "correction_order"]
+
+
+# ------------------------------------------------------------------------------------------
+# the order of a correction past grazing
+# ------------------------------------------------------------------------------------------
+
+def power_law_exponent(x, y) -> float:
+    """Exponent ``q`` of a power law ``y ≈ c·x^q``: the slope of the least-squares line
+    through ``(log x, log y)``.
+
+    Parameters
+    ----------
+    x, y : array-like of positive float
+        At least two points, ``x`` not all equal (any units: only ratios matter).
+
+    Raises
+    ------
+    ModelError
+        Fewer than two points, lengths that differ, or a value that is not positive.
+    """
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if x.shape != y.shape or x.ndim != 1 or x.size < 2:
+        raise ModelError(f"a power-law fit needs two equal-length sequences of at least two "
+                         f"points, got shapes {x.shape} and {y.shape}")
+    if not (np.all(x > 0) and np.all(y > 0)):
+        raise ModelError("a power-law fit needs positive values (it fits on log-log axes); "
+                         "leave out zero or negative ones")
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+@dataclass(frozen=True)
+class CorrectionOrder:
+    """How a correction grows with the offset past grazing (:func:`correction_order`).
+
+    Attributes
+    ----------
+    exponent : float
+        ``q`` of ``|correction| ≈ c·d^q`` fitted over every offset (1/2 for Nordmark's
+        square-root correction of an impact).
+    vanishing : list of float
+        The offsets whose correction is below ``vanishing`` times the largest: the motion
+        touches the surface but the map's image is the smooth one's (to rounding).
+    exponent_with_correction : float
+        The exponent fitted over the other offsets (NaN if fewer than two).
+    """
+
+    exponent: float
+    vanishing: list
+    exponent_with_correction: float
+
+
+def correction_order(offsets, corrections, *, vanishing: float = 1e-6) -> CorrectionOrder:
+    """The order of a map's correction past grazing: the exponent of ``|correction|``
+    against the offset ``d`` past grazing, on log-log axes.
+
+    Parameters
+    ----------
+    offsets : array-like of positive float
+        Distances past grazing (e.g. of a parameter, in its units).
+    corrections : array-like of positive float
+        Size of the correction at each offset (e.g. the norm of the map's image minus the
+        smooth map's extrapolation).
+    vanishing : float
+        Relative size below which a correction counts as vanishing (see
+        :class:`CorrectionOrder`).
+
+    Returns
+    -------
+    CorrectionOrder
+
+    Raises
+    ------
+    ModelError
+        As :func:`power_law_exponent`, for the fit over every offset.
+    """
+    offsets, corrections = list(offsets), list(corrections)
+    top = max(corrections)
+    kept = [(d, c) for d, c in zip(offsets, corrections) if c >= vanishing * top]
+    return CorrectionOrder(
+        exponent=power_law_exponent(offsets, corrections),
+        vanishing=[d for d, c in zip(offsets, corrections) if c < vanishing * top],
+        exponent_with_correction=(power_law_exponent(*zip(*kept)) if len(kept) >= 2
+                                  else float("nan")))
 
 
 # ------------------------------------------------------------------------------------------
