@@ -234,8 +234,8 @@ def test_poincare_map_of_a_hybrid_flow_at_a_flip_unfolded_in_the_slope(garcia, g
     reduction of its Poincaré map in the slope predicts how the multiplier of the moving
     fixed point leaves -1, checked against Newton shooting with variational Jacobians."""
     pmap = wl.PoincareMap(garcia, "heelstrike")
-    branch = wl.continuation(pmap, garcia_orbit, "gamma", ds=2e-3, ds_max=5e-3,
-                             bounds=(0.0, 0.0175), progress=False)
+    branch = wl.continuation(pmap, garcia_orbit, "gamma", wl.PseudoArclength(ds=2e-3, ds_max=5e-3),
+                             wl.ContinuationSettings(bounds=(0.0, 0.0175), progress=False))
     flip = branch.of_kind("flip")[0]
     gam = flip.parameter
     orbit = wl.find_periodic_orbit(pmap, flip.point.orbit.z, {"gamma": gam})

@@ -38,8 +38,8 @@ def test_newton_failure_is_a_typed_error_with_history(garcia):
 @pytest.fixture(scope="module")
 def garcia_branch(garcia, garcia_orbit):
     pmap = wl.PoincareMap(garcia, "heelstrike")
-    return wl.continuation(pmap, garcia_orbit, "gamma", ds=2e-3, ds_max=5e-3,
-                           bounds=(0.0, 0.0175), progress=False)
+    return wl.continuation(pmap, garcia_orbit, "gamma", wl.PseudoArclength(ds=2e-3, ds_max=5e-3),
+                           wl.ContinuationSettings(bounds=(0.0, 0.0175), progress=False))
 
 
 def test_garcia_continuation_locates_the_first_period_doubling(garcia_branch):
@@ -56,8 +56,9 @@ def test_garcia_continuation_locates_the_first_period_doubling(garcia_branch):
 
 def test_garcia_switches_to_and_follows_the_period_two_branch(garcia_branch):
     flip = garcia_branch.of_kind("flip")[0]
-    br2 = wl.switch_branch(garcia_branch, flip, ds=1e-3, bounds=(0.0, 0.0185), progress=False,
-                           max_points=60)
+    br2 = wl.switch_branch(garcia_branch, flip, wl.PseudoArclength(ds=1e-3),
+                           wl.ContinuationSettings(bounds=(0.0, 0.0185), max_points=60,
+                                                   progress=False))
     assert br2.map.period == 2
     lam = br2.parameter_values
     assert lam.max() > 0.017 and np.all(lam > flip.parameter - 1e-5)
@@ -96,8 +97,9 @@ def _map(step, dim, params):
 def test_map_bifurcations_are_detected_and_located(kind, step, start, p0, where):
     fmap = _map(step, 1, {"mu": p0})
     direction = -1 if kind == "fold" else 1
-    br = wl.continuation(fmap, start, "mu", ds=0.02, ds_max=0.05, max_points=40,
-                         bounds=(-1.0, 3.3), direction=direction, progress=False)
+    br = wl.continuation(fmap, start, "mu", wl.PseudoArclength(ds=0.02, ds_max=0.05),
+                         wl.ContinuationSettings(bounds=(-1.0, 3.3), max_points=40,
+                                                 progress=False), direction=direction)
     found = br.of_kind(kind)
     assert found, br.summary()
     assert abs(found[0].parameter - where) < 1e-7
@@ -105,10 +107,10 @@ def test_map_bifurcations_are_detected_and_located(kind, step, start, p0, where)
 
 def test_pitchfork_branch_switching_finds_the_two_new_branches():
     fmap = _map(lambda z, p: (1 + p[0]) * z - z ** 3, 1, {"mu": -0.2})
-    br = wl.continuation(fmap, [0.0], "mu", ds=0.02, ds_max=0.05, bounds=(-1, 0.5),
-                         progress=False)
+    settings = wl.ContinuationSettings(bounds=(-1, 0.5), progress=False)
+    br = wl.continuation(fmap, [0.0], "mu", wl.PseudoArclength(ds=0.02, ds_max=0.05), settings)
     bp = br.of_kind("branch_point")[0]
-    up = wl.switch_branch(br, bp, ds=0.05, direction=1, bounds=(-1, 0.5), progress=False)
+    up = wl.switch_branch(br, bp, wl.PseudoArclength(ds=0.05), settings, direction=1)
     z, mu = up.z[:, 0], up.parameter_values
     assert np.max(np.abs(z ** 2 - mu)) < 1e-8                     # z = ±sqrt(mu)
     assert np.all(up.stable[1:])                                  # supercritical: stable
@@ -122,8 +124,9 @@ def test_neimark_sacker_of_a_planar_map():
         c, s = np.cos(w), np.sin(w)
         r2 = z @ z
         return (1 + p[0]) * np.array([c * z[0] - s * z[1], s * z[0] + c * z[1]]) - r2 * z
-    br = wl.continuation(_map(step, 2, {"mu": -0.3}), [0.0, 0.0], "mu", ds=0.05,
-                         ds_max=0.05, bounds=(-1, 0.2), progress=False)
+    br = wl.continuation(_map(step, 2, {"mu": -0.3}), [0.0, 0.0], "mu",
+                         wl.PseudoArclength(ds=0.05, ds_max=0.05),
+                         wl.ContinuationSettings(bounds=(-1, 0.2), progress=False))
     ns = br.of_kind("neimark_sacker")
     assert len(ns) == 1 and abs(ns[0].parameter) < 1e-7
     assert f"{w:.6f}" in ns[0].detail
@@ -159,8 +162,9 @@ def test_grazing_is_located_where_the_orbit_amplitude_meets_the_wall():
                             _strobe_and_wall, _identity)
     strobe = wl.PoincareMap(model, "strobe", free=["x", "v"], t_max=20)
     orbit = wl.find_periodic_orbit(strobe, [0.0, 0.0])
-    branch = wl.continuation(strobe, orbit, "sigma", direction=-1, ds=0.05, ds_max=0.1,
-                             bounds=(amplitude - 0.3, 5), grazing=["wall"], progress=False)
+    branch = wl.continuation(strobe, orbit, "sigma", wl.PseudoArclength(ds=0.05, ds_max=0.1),
+                             wl.ContinuationSettings(bounds=(amplitude - 0.3, 5), grazing=["wall"],
+                                                     progress=False), direction=-1)
     grazes = branch.of_kind("grazing")
     assert len(grazes) == 1 and grazes[0].detail.startswith("wall")
     assert abs(grazes[0].parameter - amplitude) < 1e-7
@@ -188,9 +192,90 @@ def test_a_mapping_p_changes_only_its_entries_of_the_start_orbits_parameters():
     fmap = wl.DiscreteMap(lambda z, p: z + p[0] - z ** 2 + p[1] * (z - np.sqrt(p[0])), 1,
                           {"mu": 0.25, "a": 0.0})
     orbit = wl.find_periodic_orbit(fmap, [0.6], p={"mu": 0.36})       # z = 0.6 at mu = 0.36
-    br = wl.continuation(fmap, orbit, "mu", p={"a": 0.1}, ds=0.01, max_points=3,
-                         progress=False)
+    br = wl.continuation(fmap, orbit, "mu", wl.PseudoArclength(ds=0.01),
+                         wl.ContinuationSettings(max_points=3, progress=False), p={"a": 0.1})
     assert br.parameter_values[0] == 0.36
     assert abs(br.z[0, 0] - 0.6) < 1e-10 and br.points[0].orbit.p[1] == 0.1
     with pytest.raises(wl.ModelError, match="expected 2 parameters"):
-        wl.continuation(fmap, orbit, "mu", p=[0.36], progress=False)
+        wl.continuation(fmap, orbit, "mu", settings=wl.ContinuationSettings(progress=False),
+                        p=[0.36])
+
+
+# ---- the continuation's values: algorithms and settings ---------------------------------
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: wl.PseudoArclength(ds=0.0), "ds must be a positive"),
+    (lambda: wl.PseudoArclength(ds=-1e-3), "ds must be a positive"),
+    (lambda: wl.PseudoArclength(ds_min=1e-2, ds_max=1e-3), "ds_min=0.01 exceeds ds_max=0.001"),
+    (lambda: wl.PseudoArclength(ds=1e-9), "ds=1e-09 is below ds_min"),
+    (lambda: wl.PseudoArclength(max_turn=4.0), r"max_turn must be an angle in \(0, pi\]"),
+    (lambda: wl.PseudoArclength(scale=np.inf), "scale must be a positive finite"),
+    (lambda: wl.PseudoArclength(corrector_max_iter=0), "corrector_max_iter must be a positive"),
+    (lambda: wl.PseudoArclength(tangent=[0.0, 0.0]), "tangent must be a finite non-zero"),
+    (lambda: wl.ContinuationSettings(detect=("fold", "cusp")), "unknown bifurcation test 'cusp'"),
+    (lambda: wl.ContinuationSettings(detect=("grazing",)), "grazing is monitored with grazing="),
+    (lambda: wl.ContinuationSettings(detect=("fold", "fold")), "names a test twice"),
+    (lambda: wl.ContinuationSettings(bounds=(0.5, -0.5)), "bounds must be an increasing pair"),
+    (lambda: wl.ContinuationSettings(bounds=(0.5, 0.5)), "bounds must be an increasing pair"),
+    (lambda: wl.ContinuationSettings(max_points=0), "max_points must be a positive integer"),
+    (lambda: wl.ContinuationSettings(tol=0.0), "tol must be a positive"),
+    (lambda: wl.ContinuationSettings(method="spline"), "method must be 'analytic' or 'fd'"),
+    (lambda: wl.Natural([]), "values is empty"),
+])
+def test_continuation_values_refuse_what_cannot_work(make, match):
+    with pytest.raises(wl.ModelError, match=match):
+        make()
+
+
+def test_continuation_values_are_frozen_and_keep_a_first_step_above_ds_max():
+    alg = wl.PseudoArclength(ds=0.05, tangent=np.array([1.0, 0.0]))    # ds > ds_max: allowed
+    assert alg.tangent == (1.0, 0.0) and alg.ds_max == 1e-2
+    with pytest.raises(AttributeError):
+        alg.ds = 1.0
+    assert wl.ContinuationSettings(detect="flip").detect == ("flip",)
+    fmap = _map(lambda z, p: z + p[0] - z ** 2, 1, {"mu": 0.25})
+    with pytest.raises(wl.ModelError, match="unknown continuation algorithm"):
+        wl.continuation(fmap, [0.5], "mu", {"ds": 0.1})
+    with pytest.raises(wl.ModelError, match="reverse the values"):
+        wl.continuation(fmap, [0.5], "mu", wl.Natural([0.3]), direction=-1)
+
+
+def test_natural_steps_follow_a_known_branch_with_a_secant_predictor():
+    """z = sqrt(mu) is the stable fixed point of z + mu - z^2; natural steps in mu find it at
+    each value, the third and later solves starting from the secant through the last two."""
+    fmap = _map(lambda z, p: z + p[0] - z ** 2 + p[1], 1, {"mu": 0.25, "b": 0.0})
+    values = [0.3, 0.35, 0.4, 0.5]
+    nat = wl.continuation(fmap, [0.5], "mu", wl.Natural(values),
+                          wl.ContinuationSettings(progress=False), p={"b": 0.0})
+    assert isinstance(nat, wl.NaturalBranch) and len(nat) == 4 and nat.parameters == ("mu",)
+    assert np.array_equal(nat.parameter_values, values)
+    assert np.max(np.abs(nat.z[:, 0] - np.sqrt(values))) < 1e-10
+    assert nat[-1].parameter("mu") == 0.5 and all(o.stable for o in nat)
+    # two parameters moved together: mu + b is what matters, z = sqrt(mu + b)
+    both = wl.continuation(fmap, [0.5], ("mu", "b"),
+                           wl.Natural([[0.3, 0.01], [0.35, 0.02], [0.4, 0.03]]),
+                           wl.ContinuationSettings(progress=False))
+    assert both.values.shape == (3, 2)
+    assert np.max(np.abs(both.z[:, 0] - np.sqrt([0.31, 0.37, 0.43]))) < 1e-10
+    with pytest.raises(wl.ModelError, match="several parameters"):
+        both.parameter_values
+    with pytest.raises(wl.ModelError, match="got 1 values for a step"):
+        wl.continuation(fmap, [0.5], ("mu", "b"), wl.Natural([[0.1]]),
+                        wl.ContinuationSettings(progress=False))
+
+
+def test_step_across_tells_a_jump_from_a_corner():
+    """A map that jumps by 1 in its first coordinate at mu = 0, and one whose second
+    coordinate turns a corner there (slope 1 below, 4 above)."""
+    step = 1e-3
+    jump = _map(lambda z, p: np.array([p[0] + (p[0] > 0), 2 * p[0]]), 2, {"mu": 0.0})
+    t = wl.step_across(jump, [0.0, 0.0], "mu", 0.0, step)
+    assert t.coordinate == 0 and abs(t.across[0] - (1 + step)) < 1e-12
+    assert t.jump_ratio > 100 and abs(t.rate_below - 2) < 1e-9 and abs(t.rate_above - 2) < 1e-9
+    # (a corner's steps across are the mean of those beside it: the cubic term in the first
+    # coordinate makes it the one picked, and it has no jump)
+    corner = _map(lambda z, p: np.array([p[0] + 1e3 * p[0] ** 3, p[0] if p[0] < 0 else 4 * p[0]]),
+                  2, {"mu": 0.0})
+    c = wl.step_across(corner, [0.0, 0.0], "mu", 0.0, step)
+    assert c.coordinate == 0 and c.jump_ratio < 1.01
+    assert abs(c.rate_below - 1) < 1e-9 and abs(c.rate_above - 4) < 1e-9

@@ -72,8 +72,6 @@ def test_grazing_variants_move_tied_parameters_together():
         "c_hip": 8.0}
     with pytest.raises(wl.ModelError, match="exactly one of 'factor' and 'shift'"):
         paper1._variant_values(dict(parameters=("c_hip",), factor=4.0, shift=1.0), defaults)
-    with pytest.raises(wl.ModelError, match="got 1 values for a step"):
-        paper1._natural_steps(None, np.zeros(3), {}, ("foot_L0_z", "foot_R0_z"), [[0.1]])
 
 
 def test_a_return_far_from_the_gaits_stride_time_is_not_counted_as_walking():

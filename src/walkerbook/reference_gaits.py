@@ -41,7 +41,8 @@ import sys
 
 import numpy as np
 
-from walkerlab.analysis.continuation import Branch, continuation
+from walkerlab.analysis.continuation import (Branch, ContinuationSettings, PseudoArclength,
+                                             continuation)
 from walkerlab.analysis.orbits import PeriodicOrbit, find_periodic_orbit
 from walkerlab.walkers.gaits import (GaitRecord, designed_touchdown_state, embed_2d_state,
                                      save_gait, settle, stride_map)
@@ -104,9 +105,10 @@ def _continue_in_hip_width(orbit: PeriodicOrbit, hip_half_width: float, make_wal
         The gait at the target and the branch that led there.
     """
     half = orbit.map
-    branch = continuation(half, orbit, "hip_half_width", ds=0.005, ds_max=0.02,
-                          bounds=(-1e-9, hip_half_width + 0.002), progress=progress,
-                          max_points=40, detect=(), locate=False)
+    branch = continuation(half, orbit, "hip_half_width", PseudoArclength(ds=0.005, ds_max=0.02),
+                          ContinuationSettings(bounds=(-1e-9, hip_half_width + 0.002),
+                                               max_points=40, detect=(), locate=False,
+                                               progress=progress))
     k = int(np.argmin(np.abs(branch.parameter_values - hip_half_width)))
     target = stride_map(make_walker(hip_half_width), symmetric=True,
                         reference=half.full_state(branch.points[k].z))

@@ -8,12 +8,15 @@ Typical use::
     walker = wl.models.simplest_walker()
     pmap = wl.PoincareMap(walker, "heelstrike")
     orbit = wl.find_periodic_orbit(pmap, z0)
-    branch = wl.continuation(pmap, orbit, "gamma", ...)
+    branch = wl.continuation(pmap, orbit, "gamma", wl.PseudoArclength(ds=2e-3),
+                             wl.ContinuationSettings(bounds=(0.0, 0.0175)))
 """
 
 from . import control, errors, models, paths, sweep, walkers
 from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreManifold,
-                       CorrectedMap, DiscreteMap, GrazingCircleMap, ImpactDiscontinuityMapping,
+                       ContinuationSettings, CorrectedMap, CorrectionOrder, Natural,
+                       NaturalBranch, PseudoArclength, StepAcross, correction_order,
+                       power_law_exponent, step_across, DiscreteMap, GrazingCircleMap, ImpactDiscontinuityMapping,
                        LyapunovSpectrum, Map, MapEvaluation, PeriodicOrbit, PoincareMap,
                        centre_manifold, continuation, find_periodic_orbit, fit_invariant_curve,
                        fit_rotation_curve, iterated_map, locate_grazing, lyapunov_spectrum,
@@ -33,6 +36,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold",
+    "ContinuationSettings", "CorrectionOrder", "Natural", "NaturalBranch", "PseudoArclength",
+    "StepAcross", "correction_order", "power_law_exponent", "step_across",
     "centre_manifold", "is_genuine_neimark_sacker", "neimark_sacker_angle",
     "observed_order",
     "taylor_coefficients",

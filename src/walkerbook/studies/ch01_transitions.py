@@ -12,8 +12,10 @@ import sys
 
 import numpy as np
 
-from walkerlab.analysis.continuation import (continuation, is_genuine_neimark_sacker, iterated_map,
-                                             neimark_sacker_angle, switch_branch)
+from walkerlab.analysis.continuation import (ContinuationSettings, Natural, PseudoArclength,
+                                             continuation, is_genuine_neimark_sacker, iterated_map,
+                                             neimark_sacker_angle, step_across, switch_branch)
+from walkerlab.analysis.grazing import correction_order, power_law_exponent
 from walkerlab.analysis.normal_forms import centre_manifold
 from walkerlab.analysis.orbits import find_periodic_orbit, multipliers_of
 from walkerlab.errors import ContinuationError, ModelError, WalkerlabError, ZenoError
@@ -39,7 +41,8 @@ GAITS = ("2d_symmetric", "2d_limping", "extended2d_symmetric", "3d_toe_line")
 STUDY_GAITS = {"relaxation": ("planar_symmetric", "3d_heels"),
                "gait_classification": ("planar_symmetric", "3d_heels")}
 
-BRANCH_OPTIONS = dict(ds=0.3, ds_max=1.0, scale=0.01, progress=False)
+#: the arclength steps of the walker branches in slope (measured in units of 0.01 rad of slope)
+BRANCH = PseudoArclength(ds=0.3, ds_max=1.0, scale=0.01)
 
 
 def _symmetric_start(parameters):
@@ -59,8 +62,10 @@ def symmetric_branches(gamma_min: float = 0.035, gamma_max: float = 0.085,
     _, half, orbit = _symmetric_start(parameters)
     out = {}
     for name, direction in (("up", 1), ("down", -1)):
-        br = continuation(half, orbit, "gamma", direction=direction, max_points=max_points,
-                          bounds=(gamma_min, gamma_max), **BRANCH_OPTIONS)
+        br = continuation(half, orbit, "gamma", BRANCH,
+                          ContinuationSettings(bounds=(gamma_min, gamma_max),
+                                               max_points=max_points, progress=False),
+                          direction=direction)
         out[name] = br.to_record().as_dict()
     return out
 
@@ -71,8 +76,9 @@ def limping_branch(max_points: int = 30, parameters: dict | None = None,
     switching onto the twice-iterated half map (= the stride map without symmetry)."""
     parameters = parameters or {}
     _, half, orbit = _symmetric_start(parameters)
-    down = continuation(half, orbit, "gamma", direction=-1, max_points=down_points,
-                        bounds=(0.03, 0.09), **BRANCH_OPTIONS)
+    down = continuation(half, orbit, "gamma", BRANCH,
+                        ContinuationSettings(bounds=(0.03, 0.09), max_points=down_points,
+                                             progress=False), direction=-1)
     flips = down.of_kind("flip")
     if not flips:
         return dict(found=False, reason=f"no half-map flip on the symmetric branch down to "
@@ -80,8 +86,9 @@ def limping_branch(max_points: int = 30, parameters: dict | None = None,
     branches = []
     for direction in (1, -1):
         try:
-            br = switch_branch(down, flips[0], ds=0.05, direction=direction,
-                               bounds=(0.03, 0.09), max_points=max_points, progress=False)
+            br = switch_branch(down, flips[0], PseudoArclength(ds=0.05),
+                               ContinuationSettings(bounds=(0.03, 0.09), max_points=max_points,
+                                                    progress=False), direction=direction)
             branches.append(br.to_record().as_dict())
         except WalkerlabError as exc:
             branches.append(dict(failed=str(exc)))
@@ -151,9 +158,10 @@ def hip_width_branch(hip_max: float = 0.05, foot_half_width: float = 0.2,
     w = walker_3d(hip_half_width=hip0, foot_half_width=foot_half_width)
     half = stride_map(w, symmetric=True, reference=np.array(rec.x))
     orbit = find_periodic_orbit(half, np.array(rec.x)[half.free])
-    br = continuation(half, orbit, "hip_half_width", direction=direction, ds=0.005,
-                      ds_max=0.02, bounds=(-1e-9, hip_max + 0.002), max_points=max_points,
-                      detect=("neimark_sacker", "flip", "fold"), progress=False)
+    br = continuation(half, orbit, "hip_half_width", PseudoArclength(ds=0.005, ds_max=0.02),
+                      ContinuationSettings(bounds=(-1e-9, hip_max + 0.002), max_points=max_points,
+                                           detect=("neimark_sacker", "flip", "fold"),
+                                           progress=False), direction=direction)
     return br.to_record().as_dict()
 
 
@@ -170,7 +178,8 @@ def _toe_line_gait(gamma: float, step: float = 0.001):
     start = find_periodic_orbit(half, np.array(rec.x)[half.free])
     g0 = start.parameter("gamma")
     values = [float(v) for v in np.round(np.arange(g0 + step, gamma, step), 9)]
-    orbit = _natural_steps(half, start.z, dict(rec.parameters), "gamma", values + [gamma])[-1]
+    orbit = continuation(half, start.z, "gamma", Natural(values + [gamma]),
+                         ContinuationSettings(progress=False), p=dict(rec.parameters))[-1]
     return half, orbit
 
 
@@ -179,9 +188,10 @@ def neimark_sacker_slope(gamma_start: float = 0.0650, gamma_end: float = 0.0660)
     its half-map multipliers lies outside the unit circle) with bifurcation detection: the
     pair comes in through the circle at a Neimark–Sacker point."""
     half, orbit = _toe_line_gait(gamma_start)
-    br = continuation(half, orbit, "gamma", direction=1, ds=3e-3, ds_max=6e-3,
-                      bounds=(gamma_start - 2e-4, gamma_end), max_points=14,
-                      detect=("neimark_sacker", "flip", "fold"), progress=False)
+    br = continuation(half, orbit, "gamma", PseudoArclength(ds=3e-3, ds_max=6e-3),
+                      ContinuationSettings(bounds=(gamma_start - 2e-4, gamma_end), max_points=14,
+                                           detect=("neimark_sacker", "flip", "fold"),
+                                           progress=False), direction=1)
     return br.to_record().as_dict()
 
 
@@ -190,9 +200,10 @@ def neimark_sacker_hip(gamma: float = QP_SLOPE, hip_min: float = 0.040) -> dict:
     half-width from 0.05 m to ``hip_min``: the complex pair leaves the unit circle again, at
     a second Neimark–Sacker point, on the side the quasiperiodic gait is studied."""
     half, orbit = _toe_line_gait(gamma)
-    br = continuation(half, orbit, "hip_half_width", direction=-1, ds=3e-3, ds_max=1e-2,
-                      bounds=(hip_min, 0.060), max_points=14,
-                      detect=("neimark_sacker", "flip", "fold"), progress=False)
+    br = continuation(half, orbit, "hip_half_width", PseudoArclength(ds=3e-3, ds_max=1e-2),
+                      ContinuationSettings(bounds=(hip_min, 0.060), max_points=14,
+                                           detect=("neimark_sacker", "flip", "fold"),
+                                           progress=False), direction=-1)
     return dict(br.to_record().as_dict(), gamma=gamma)
 
 
@@ -455,8 +466,9 @@ def soft_knee_grazing(max_points: int = 12, past=(1e-5, 1e-4, 1e-3),
     rec = load_gait("2d_limping")
     walker = rec.walker()
     fmap = rec.map(walker)
-    branch = continuation(fmap, rec.refind(walker), "gamma", direction=-1,
-                          max_points=max_points, bounds=(0.03, 0.09), **BRANCH_OPTIONS)
+    branch = continuation(fmap, rec.refind(walker), "gamma", BRANCH,
+                          ContinuationSettings(bounds=(0.03, 0.09), max_points=max_points,
+                                               progress=False), direction=-1)
     record = branch.to_record().as_dict()
     z_graze = np.asarray(record["z"][-1])
     g_graze = float(record["parameter_values"][-1])
@@ -569,10 +581,12 @@ def grazing_variants(variants=GRAZING_VARIANTS, past=(1e-5, 1e-4), strides: int 
         try:
             steps = [[defaults[n] + f * (fixed[n] - defaults[n]) for n in names]
                      for f in (0.2, 0.4, 0.6, 0.8)] + [[fixed[n] for n in names]]
-            start = _natural_steps(fmap, z0, {"gamma": g0}, names, steps)[-1]
-            branch = continuation(fmap, start, "gamma", direction=-1,     # at start.p
-                                  max_points=max_points, bounds=(0.02, g0 + 1e-3),
-                                  **BRANCH_OPTIONS)
+            start = continuation(fmap, z0, names, Natural(steps),
+                                 ContinuationSettings(progress=False), p={"gamma": g0})[-1]
+            branch = continuation(fmap, start, "gamma", BRANCH,          # at start.p
+                                  ContinuationSettings(bounds=(0.02, g0 + 1e-3),
+                                                       max_points=max_points, progress=False),
+                                  direction=-1)
         except WalkerlabError as exc:
             row["failed"] = str(exc)
             rows.append(row)
@@ -667,9 +681,14 @@ def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float 
     ref = np.array(rec.x)
     gamma0 = float(rec.parameters["gamma"])
     toe_z = float(walker.parameter_vector()[walker.parameter_index("foot_L0_z")])
-    options = dict(scale=BRANCH_OPTIONS["scale"], detect=("fold", "branch_point"),
-                   progress=False)
-    approach_ds = 0.1        # at most ~0.001 in slope a step: stops short of the pitchfork
+    # steps of at most ~0.001 in slope towards the pitchfork (they stop short of it), and of
+    # ds_max near it
+    approach = PseudoArclength(ds=0.1, ds_max=0.1, scale=BRANCH.scale)
+    near = PseudoArclength(ds=ds_max, ds_max=ds_max, scale=BRANCH.scale)
+
+    def settings(bounds, detect=("fold", "branch_point")):
+        return ContinuationSettings(bounds=bounds, max_points=max_points, detect=detect,
+                                    progress=False)
 
     def asymmetry(fmap, z, gamma):
         ev = fmap.evaluate(np.asarray(z), p={"gamma": gamma})
@@ -688,10 +707,8 @@ def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float 
     full = stride_map(walker, reference=ref)
     limp = rec.refind(walker)
     guess = 0.5 * (limp.z + half(limp.z))            # between the gait and its mirror image
-    sym = continuation(half, find_periodic_orbit(half, guess), "gamma", direction=-1,
-                       ds=approach_ds, ds_max=approach_ds, max_points=max_points,
-                       bounds=(0.0375, 0.05), scale=options["scale"], detect=("flip",),
-                       progress=False)
+    sym = continuation(half, find_periodic_orbit(half, guess), "gamma", approach,
+                       settings((0.0375, 0.05), detect=("flip",)), direction=-1)
     flips = sym.of_kind("flip")
     if not flips:
         return dict(found=False, reason=f"no half-map flip on the symmetric branch down to "
@@ -700,14 +717,12 @@ def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float 
     low, high = pitchfork - window, pitchfork + window
     symmetric = sym.to_record().as_dict()
     symmetric["asymmetry"] = [0.0] * len(sym)          # a fixed point of the half map
-    approach = continuation(full, limp, "gamma", direction=-1, bounds=(high, 0.05),
-                            max_points=max_points, ds=approach_ds,
-                            ds_max=approach_ds, **options)
+    limp_far = continuation(full, limp, "gamma", approach, settings((high, 0.05)),
+                            direction=-1)
     # its vertex is a branch point (the symmetric branch crosses it there): locating the
     # fold of the slope there is slow and ill-conditioned, and the half-map flip gives it
-    limping = continuation(full, approach.points[-1].orbit, "gamma", direction=-1,
-                           bounds=(low, high), max_points=max_points, ds=ds_max,
-                           ds_max=ds_max, **dict(options, detect=()))
+    limping = continuation(full, limp_far.points[-1].orbit, "gamma", near,
+                           settings((low, high), detect=()), direction=-1)
     k_low = int(np.argmin(np.abs(sym.parameter_values - low)))
     z_sym = sym.z[k_low]
     mirror = half(limp.z)                              # the mirror image of the limping gait
@@ -717,54 +732,26 @@ def symmetry_breaking(deltas=(1e-7, 1e-6), window: float = 0.002, ds_max: float 
         w = walker_2d(**rec.parameters, foot_L0_z=toe_z - delta)
         fmap = stride_map(w, reference=ref)
         connected = continuation(fmap, find_periodic_orbit(fmap, z_sym, p={"gamma": low}),
-                                 "gamma", direction=1, bounds=(low, high),
-                                 max_points=max_points, ds=ds_max, ds_max=ds_max, **options)
+                                 "gamma", near, settings((low, high)), direction=1)
         side = np.sign(asymmetry(fmap, connected.z[-1], connected.parameter_values[-1]))
         start = limp.z if side * asymmetry(full, limp.z, gamma0) < 0 else mirror
         orbit = find_periodic_orbit(fmap, start, p={"gamma": gamma0})
-        far = continuation(fmap, orbit, "gamma", direction=-1, bounds=(high, 0.05),
-                           max_points=max_points, ds=approach_ds,
-                           ds_max=approach_ds, **options)
-        near = continuation(fmap, far.points[-1].orbit, "gamma", direction=-1,
-                            bounds=(low, high), max_points=max_points, ds=ds_max,
-                            ds_max=ds_max, **options)
+        far = continuation(fmap, orbit, "gamma", approach, settings((high, 0.05)),
+                           direction=-1)
+        close = continuation(fmap, far.points[-1].orbit, "gamma", near, settings((low, high)),
+                             direction=-1)
         folds = [dict(gamma=b.parameter, offset=b.parameter - pitchfork, z=b.point.z,
                       multipliers=np.asarray(b.multipliers, dtype=complex),
                       asymmetry=asymmetry(fmap, b.point.z, b.parameter))
-                 for b in near.of_kind("fold")]
+                 for b in close.of_kind("fold")]
         perturbed.append(dict(delta=delta, connected=stored(fmap, connected),
-                              isolated_approach=stored(fmap, far), isolated=stored(fmap, near),
+                              isolated_approach=stored(fmap, far), isolated=stored(fmap, close),
                               folds=folds))
     return dict(found=True, pitchfork=pitchfork, window=window,
                 flip=dict(gamma=pitchfork,
                           multipliers=np.asarray(flips[0].multipliers, dtype=complex)),
-                symmetric=symmetric, limping_approach=stored(full, approach),
+                symmetric=symmetric, limping_approach=stored(full, limp_far),
                 limping=stored(full, limping), perturbed=perturbed)
-
-
-def _natural_steps(fmap, z, fixed: dict, name, values) -> list:
-    """Fixed points of ``fmap`` at successive values of parameter ``name`` (the other
-    parameters ``fixed``), each Newton solve started from the secant through the last two.
-    ``name`` may be a tuple of names, each of ``values`` then a sequence of their values
-    (parameters moved together; the secant is scaled by the projection of the step on the
-    last one)."""
-    names = (name,) if isinstance(name, str) else tuple(name)
-    orbits, zs, vs = [], [np.asarray(z, dtype=float)], []
-    for v in values:
-        v = np.asarray(v, dtype=float).reshape(-1)
-        if v.size != len(names):
-            raise ModelError(f"natural steps in {names}: got {v.size} values for a step")
-        if len(zs) > 2:
-            step, last = v - vs[-1], vs[-1] - vs[-2]
-            guess = (zs[-1] + (zs[-1] - zs[-2]) * step[0] / last[0] if len(names) == 1
-                     else zs[-1] + (zs[-1] - zs[-2]) * (step @ last / (last @ last)))
-        else:
-            guess = zs[-1]
-        orbit = find_periodic_orbit(fmap, guess, p=dict(fixed, **dict(zip(names, v.tolist()))))
-        orbits.append(orbit)
-        zs.append(orbit.z)
-        vs.append(v)
-    return orbits
 
 
 def _limping_start():
@@ -773,7 +760,8 @@ def _limping_start():
     rec = load_gait("2d_limping")
     fmap = stride_map(walker_2d(), reference=np.array(rec.x))
     base = dict(rec.parameters)
-    z = _natural_steps(fmap, np.array(rec.x)[fmap.free], base, "gamma", [0.0505, 0.0525])[-1].z
+    z = continuation(fmap, np.array(rec.x)[fmap.free], "gamma", Natural([0.0505, 0.0525]),
+                     ContinuationSettings(progress=False), p=base)[-1].z
     return fmap, base, z
 
 
@@ -788,9 +776,11 @@ def _second_flip(twice, cycle) -> dict:
     if k is None:
         return dict(found=False, reason="no period-2 multiplier passes -1 on the slopes stepped")
     g0, g1 = cycle[k - 1].parameter("gamma"), cycle[k].parameter("gamma")
-    branch = continuation(twice, cycle[k - 1], "gamma", direction=1, ds=0.02, ds_max=0.05,
-                          scale=0.01, max_points=8, bounds=(g0 - 1e-4, g1 + 1e-4),
-                          detect=("flip", "fold", "neimark_sacker"), progress=False)
+    branch = continuation(twice, cycle[k - 1], "gamma",
+                          PseudoArclength(ds=0.02, ds_max=0.05, scale=0.01),
+                          ContinuationSettings(bounds=(g0 - 1e-4, g1 + 1e-4), max_points=8,
+                                               detect=("flip", "fold", "neimark_sacker"),
+                                               progress=False), direction=1)
     points = [dict(gamma=pt.parameter, multipliers=pt.orbit.multipliers) for pt in branch.points]
     flips = branch.of_kind("flip")
     if not flips:
@@ -835,13 +825,16 @@ def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
     """
     fmap, base, z = _limping_start()
     knees = [k for k in (750.0, 700.0, 650.0, 600.0, 550.0) if k > k_knee] + [k_knee]
-    z = _natural_steps(fmap, z, dict(base, gamma=0.0525), "k_knee", knees)[-1].z
+    quiet = ContinuationSettings(progress=False)
+    z = continuation(fmap, z, "k_knee", Natural(knees), quiet, p=dict(base, gamma=0.0525))[-1].z
     g0 = gamma_flip_window[0]
-    start = _natural_steps(fmap, z, dict(base, k_knee=k_knee), "gamma",
-                           [0.055, 0.0575, g0])[-1]
-    branch = continuation(fmap, start, "gamma", direction=1, ds=0.02, ds_max=0.05,
-                          scale=0.01, max_points=8, bounds=(g0 - 1e-3, gamma_flip_window[1]),
-                          detect=("flip", "fold", "neimark_sacker"), progress=False)
+    start = continuation(fmap, z, "gamma", Natural([0.055, 0.0575, g0]), quiet,
+                         p=dict(base, k_knee=k_knee))[-1]
+    detect = ("flip", "fold", "neimark_sacker")
+    branch = continuation(fmap, start, "gamma", PseudoArclength(ds=0.02, ds_max=0.05, scale=0.01),
+                          ContinuationSettings(bounds=(g0 - 1e-3, gamma_flip_window[1]),
+                                               max_points=8, detect=detect, progress=False),
+                          direction=1)
     flips = branch.of_kind("flip")
     if not flips:
         raise ContinuationError(f"no flip of the limping gait at k_knee={k_knee} in "
@@ -851,9 +844,11 @@ def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
     ev = fmap.evaluate(fo.z, fo.p)
     log = ev.extra["trajectory"].events
     t_lr = float(log.t[log.of("right_swing")[0]]) - float(ev.extra["trajectory"].t0)
-    switched = switch_branch(branch, flip, ds=0.02, direction=1, max_points=8, ds_max=0.1,
-                             bounds=(flip.parameter - 0.003, flip.parameter + 0.004),
-                             detect=("flip", "fold", "neimark_sacker"), progress=False)
+    switched = switch_branch(branch, flip, PseudoArclength(ds=0.02, ds_max=0.1),
+                             ContinuationSettings(bounds=(flip.parameter - 0.003,
+                                                          flip.parameter + 0.004),
+                                                  max_points=8, detect=detect, progress=False),
+                             direction=1)
     p2 = dict(base, k_knee=k_knee, gamma=gamma_period2)
     limp = find_periodic_orbit(fmap, min(branch.points, key=lambda pt: abs(
         pt.parameter - gamma_period2)).orbit.z, p=p2)
@@ -864,8 +859,9 @@ def period_doubling(k_knee: float = 500.0, gamma_flip_window=(0.060, 0.0615),
         zi = fmap(zi, p2)
         iterates.append(zi)
     twice = iterated_map(fmap, 2)
-    cycle = _natural_steps(twice, iterates[-1], dict(base, k_knee=k_knee), "gamma",
-                           (gamma_period2,) + tuple(period2_slopes))
+    cycle = continuation(twice, iterates[-1], "gamma",
+                         Natural((gamma_period2,) + tuple(period2_slopes)), quiet,
+                         p=dict(base, k_knee=k_knee))
     period2 = []
     for g, orbit in zip((gamma_period2,) + tuple(period2_slopes), cycle):
         pg = dict(base, k_knee=k_knee, gamma=g)
@@ -915,19 +911,23 @@ def knee_scan(knees=(800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0),
     for k in knees:
         row = dict(k_knee=k)
         try:
-            limp = _natural_steps(fmap, z, dict(base, gamma=0.0525), "k_knee", [k])[-1]
+            limp = continuation(fmap, z, "k_knee", Natural([k]),
+                                ContinuationSettings(progress=False),
+                                p=dict(base, gamma=0.0525))[-1]
             z = limp.z
             row["limping_up"] = continuation(
-                fmap, limp, "gamma", direction=1, ds=0.05, ds_max=0.3, scale=0.01,
-                max_points=max_points, bounds=(0.05, gamma_range[1]),
-                detect=("flip", "fold", "neimark_sacker"), progress=False).to_record().as_dict()
+                fmap, limp, "gamma", PseudoArclength(ds=0.05, ds_max=0.3, scale=0.01),
+                ContinuationSettings(bounds=(0.05, gamma_range[1]), max_points=max_points,
+                                     detect=("flip", "fold", "neimark_sacker"), progress=False),
+                direction=1).to_record().as_dict()
         except WalkerlabError as exc:
             row["limping_up"] = dict(failed=str(exc))
         try:
             _, half, orbit = _symmetric_start({"k_knee": k})
             row["symmetric_down"] = continuation(
-                half, orbit, "gamma", direction=-1, max_points=max_points,
-                bounds=(gamma_range[0], 0.0601), **BRANCH_OPTIONS).to_record().as_dict()
+                half, orbit, "gamma", BRANCH,
+                ContinuationSettings(bounds=(gamma_range[0], 0.0601), max_points=max_points,
+                                     progress=False), direction=-1).to_record().as_dict()
         except WalkerlabError as exc:
             row["symmetric_down"] = dict(failed=str(exc))
         rows.append(row)
@@ -967,8 +967,10 @@ def fold_against_knee(knees=(5000.0, 3000.0, 2000.0, 1500.0, 1000.0, 600.0),
     for k in knees:
         try:
             _, half, orbit = _symmetric_start({"k_knee": k})
-            rec = continuation(half, orbit, "gamma", direction=1, max_points=max_points,
-                               bounds=(0.03, gamma_max), **BRANCH_OPTIONS).to_record()
+            rec = continuation(half, orbit, "gamma", BRANCH,
+                               ContinuationSettings(bounds=(0.03, gamma_max),
+                                                    max_points=max_points, progress=False),
+                               direction=1).to_record()
             end = float(rec.parameter_values[-1])
             tr = half.evaluate(rec.z[-1], p={"gamma": end}).extra["trajectory"]
         except WalkerlabError as exc:
@@ -1012,17 +1014,12 @@ def map_across_stop(k_knee: float = 1000.0, step: float = 1e-7) -> dict:
     row = rows[0]
     half = stride_map(walker_2d(k_knee=k_knee), symmetric=True,
                       reference=np.array(load_gait("2d_symmetric").x))
-    z = np.asarray(row["branch"]["z"][-1])
-    img = {k: half.evaluate(z, p={"gamma": row["end_gamma"] + k * step}).image
-           for k in (-1.5, -0.5, 0.5, 1.5)}
-    below, across, above = img[-0.5] - img[-1.5], img[0.5] - img[-0.5], img[1.5] - img[0.5]
-    a = int(np.argmax(np.abs(across - 0.5 * (below + above))))
-    others = np.arange(across.size) != a
+    test = step_across(half, row["branch"]["z"][-1], "gamma", row["end_gamma"], step)
+    a = test.coordinate
     return dict(k_knee=k_knee, gamma=row["end_gamma"], step=step,
-                coordinate=half.coordinate_names[a], across=float(across[a]),
-                below=float(below[a]), above=float(above[a]),
-                rate_below=float(np.max(np.abs(below[others])) / step),
-                rate_above=float(np.max(np.abs(above[others])) / step))
+                coordinate=half.coordinate_names[a], across=float(test.across[a]),
+                below=float(test.below[a]), above=float(test.above[a]),
+                rate_below=test.rate_below, rate_above=test.rate_above)
 
 
 def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 2e-6),
@@ -1108,20 +1105,16 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
     if len(ok) < 2:
         raise ModelError(f"only {len(ok)} of the offsets {list(offsets)} gave a scuffing "
                          "stride: choose larger offsets")
-    logd = np.log([r["offset"] for r in ok])
-    top = max(r["correction"] for r in ok)
-    with_correction = [r for r in ok if r["correction"] >= 1e-6 * top]
+    order = correction_order([r["offset"] for r in ok], [r["correction"] for r in ok])
     units = np.array([r["correction_vector"] / r["correction"] for r in ok])
     k_main = int(np.argmax(np.abs(units).mean(axis=0)))
     return dict(gamma_grazing=gamma, offset_grazing=hi,
                 bisection_failures=[f - hi for f in failures],
                 offsets=list(offsets), rows=rows,
-                exponent=float(np.polyfit(logd, np.log([r["correction"] for r in ok]), 1)[0]),
-                vanishing=[r["offset"] for r in ok if r["correction"] < 1e-6 * top],
-                exponent_with_correction=float(np.polyfit(
-                    np.log([r["offset"] for r in with_correction]),
-                    np.log([r["correction"] for r in with_correction]), 1)[0]),
-                speed_exponent=float(np.polyfit(logd, np.log([r["speed"] for r in ok]), 1)[0]),
+                exponent=order.exponent, vanishing=order.vanishing,
+                exponent_with_correction=order.exponent_with_correction,
+                speed_exponent=power_law_exponent([r["offset"] for r in ok],
+                                                  [r["speed"] for r in ok]),
                 per_speed=[r["correction"] / r["speed"] for r in ok],
                 coordinates=coordinates, main_coordinate=coordinates[k_main],
                 main_components=units[:, k_main].tolist())
@@ -1149,15 +1142,15 @@ def _first_scuff_speed(image, found) -> float:
 #: the module's helper functions a study calls (their code is part of its digest)
 STUDY_HELPERS = {"symmetric_branches": (_symmetric_start,),
                  "limping_branch": (_symmetric_start,),
-                 "period_doubling": (_natural_steps, _limping_start, _second_flip),
-                 "knee_scan": (_natural_steps, _limping_start, _symmetric_start),
+                 "period_doubling": (_limping_start, _second_flip),
+                 "knee_scan": (_limping_start, _symmetric_start),
                  "fold_against_knee": (_symmetric_start,),
-                 "neimark_sacker_slope": (_natural_steps, _toe_line_gait),
-                 "neimark_sacker_hip": (_natural_steps, _toe_line_gait),
+                 "neimark_sacker_slope": (_toe_line_gait,),
+                 "neimark_sacker_hip": (_toe_line_gait,),
                  "quasiperiodic_gait": (_genuine_neimark_sacker, _kicked_runs),
                  "limping_neimark_sacker": (_genuine_neimark_sacker, _kicked_runs),
                  "soft_knee_grazing": (_iterate_past,),
-                 "grazing_variants": (_iterate_past, _natural_steps, _variant_values,
+                 "grazing_variants": (_iterate_past, _variant_values,
                                       variant_label, _lowest_in_swing)}
 
 #: the studies whose stored results a study loads (their full keys are part of its digest)

@@ -1,10 +1,12 @@
 """Analysis of maps and hybrid flows: Poincaré maps, periodic orbits, continuation, ..."""
 
-from .continuation import (Bifurcation, Branch, BranchPoint, BranchRecord, continuation,
-                           is_genuine_neimark_sacker, iterated_map, neimark_sacker_angle,
-                           switch_branch)
-from .grazing import (CorrectedMap, GrazingCircleMap, GrazingPoint, ImpactDiscontinuityMapping,
-                      SquareRootScan, locate_grazing, square_root_map, square_root_map_scan)
+from .continuation import (Bifurcation, Branch, BranchPoint, BranchRecord,
+                           ContinuationSettings, Natural, NaturalBranch, PseudoArclength,
+                           StepAcross, continuation, is_genuine_neimark_sacker, iterated_map,
+                           neimark_sacker_angle, step_across, switch_branch)
+from .grazing import (CorrectedMap, CorrectionOrder, GrazingCircleMap, GrazingPoint,
+                      ImpactDiscontinuityMapping, SquareRootScan, correction_order,
+                      locate_grazing, power_law_exponent, square_root_map, square_root_map_scan)
 from .invariant_curves import (InvariantCurve, RotationCurve, angular_gaps, fit_invariant_curve,
                                fit_rotation_curve, rotation_number, stroboscopic_samples)
 from .lyapunov import LyapunovSpectrum, lyapunov_spectrum, lyapunov_spectrum_map
@@ -15,7 +17,9 @@ from .orbits import PeriodicOrbit, find_periodic_orbit, multipliers_of
 from .poincare import PoincareMap
 
 __all__ = ["Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold",
-           "CorrectedMap", "DiscreteMap", "GrazingCircleMap", "GrazingPoint",
+           "ContinuationSettings", "CorrectedMap", "CorrectionOrder", "Natural",
+           "NaturalBranch", "PseudoArclength", "StepAcross", "correction_order",
+           "power_law_exponent", "step_across", "DiscreteMap", "GrazingCircleMap", "GrazingPoint",
            "ImpactDiscontinuityMapping", "InvariantCurve", "LyapunovSpectrum", "Map",
            "MapEvaluation", "PeriodicOrbit", "PoincareMap", "RotationCurve", "SquareRootScan",
            "TaylorCoefficients", "angular_gaps", "centre_manifold", "continuation",

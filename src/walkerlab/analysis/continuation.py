@@ -18,10 +18,18 @@ branch):
 
 At a flip or branch point, :func:`switch_branch` starts the period-doubled branch or the
 other branch of the pitchfork.
+
+What is continued (the map, the start, the parameter) is given to :func:`continuation`;
+how, by two values: the algorithm (:class:`PseudoArclength`, the predictor–corrector above,
+or :class:`Natural`, Newton solves at given parameter values) and the
+:class:`ContinuationSettings` shared by both (bounds, number of points, tolerance, which
+bifurcations to detect, progress). :func:`step_across` tells a jump of a map from a corner
+where a continuation stalls.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
@@ -33,10 +41,222 @@ from ..progress import Progress
 from .maps import Map, MapEvaluation
 from .orbits import PeriodicOrbit, find_periodic_orbit, orbit_from_evaluation
 
-__all__ = ["BranchPoint", "Bifurcation", "Branch", "BranchRecord", "continuation",
-           "switch_branch", "iterated_map", "neimark_sacker_angle", "is_genuine_neimark_sacker"]
+__all__ = ["BranchPoint", "Bifurcation", "Branch", "BranchRecord", "NaturalBranch",
+           "PseudoArclength", "Natural", "ContinuationSettings", "continuation",
+           "switch_branch", "iterated_map", "neimark_sacker_angle", "is_genuine_neimark_sacker",
+           "StepAcross", "step_across"]
 
 TESTS = ("fold", "branch_point", "flip", "neimark_sacker")
+
+
+def _positive(owner: str, name: str, value, finite: bool = True) -> float:
+    """``value`` as a float, or a ModelError naming the field if it is not > 0."""
+    v = float(value)
+    if not (v > 0 and (np.isfinite(v) or not finite)):
+        raise ModelError(f"{owner}: {name} must be a positive{' finite' if finite else ''} "
+                         f"number, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class PseudoArclength:
+    """Pseudo-arclength continuation: an Euler predictor along the branch's tangent and a
+    Newton corrector on the hyperplane through the prediction orthogonal to it (see the
+    module docstring); the step adapts to the corrector's iterations.
+
+    Parameters
+    ----------
+    ds : float
+        First arclength step, in the scaled coordinates ``(z, λ/scale)`` (map coordinates'
+        units; the parameter counts in units of ``scale``). It may exceed ``ds_max``: the
+        first step is ``ds``, and every later step grows only up to ``ds_max`` (the step
+        after a first easy one is ``min(1.5 ds, ds_max)``).
+    ds_min, ds_max : float
+        Smallest and largest step. A step is halved when the corrector fails, moves too far
+        or the tangent turns too much; the branch stops when it falls below ``ds_min``.
+    scale : float
+        Typical size of a parameter change (the parameter's units): the arclength is
+        measured in ``(z, λ/scale)``, so a small ``scale`` makes parameter changes count
+        more (steps ``ds`` then advance the parameter by about ``ds·scale`` where the branch
+        is flat in ``z``). :func:`switch_branch` keeps the old branch's.
+    max_turn : float
+        Largest angle (rad, in (0, π]) between successive tangents before the step is halved.
+    max_correction : float
+        Largest corrector displacement, as a fraction of the step, before the step is halved
+        (a larger one usually means the corrector landed on a nearby branch).
+    chord : bool
+        Correct with the previous point's Jacobian first (plain map evaluations), computing
+        sensitivities once per point (default); ``False``: full Newton at every iteration.
+    tangent : array-like, optional
+        Initial tangent in the scaled coordinates (branch switching); default the null
+        vector of the Jacobian, oriented by ``direction``. Stored as a tuple of floats.
+    corrector_max_iter : int
+        Newton iterations of the corrector (full Newton; the chord iterations first get
+        three times as many). The step grows after a point that took at most 2 and shrinks
+        after one that took 5 or more. (Here and not in :class:`ContinuationSettings`:
+        :class:`Natural` has its own Newton solver and limit.)
+
+    Raises
+    ------
+    ModelError
+        For a step that is not positive, ``ds_min > ds_max`` or ``ds < ds_min``, a turn
+        outside (0, π], a non-positive correction, scale or iteration count, or a tangent
+        that is not a finite non-zero vector.
+    """
+
+    ds: float = 1e-3
+    ds_min: float = 1e-8
+    ds_max: float = 1e-2
+    scale: float = 1.0
+    max_turn: float = 0.5
+    max_correction: float = 0.3
+    chord: bool = True
+    tangent: tuple | None = None
+    corrector_max_iter: int = 8
+
+    def __post_init__(self):
+        name = "PseudoArclength"
+        for f in ("ds", "ds_min", "ds_max", "scale", "max_correction"):
+            object.__setattr__(self, f, _positive(name, f, getattr(self, f)))
+        if self.ds_min > self.ds_max:
+            raise ModelError(f"{name}: ds_min={self.ds_min:g} exceeds ds_max={self.ds_max:g}; "
+                             "lower ds_min or raise ds_max")
+        if self.ds < self.ds_min:
+            raise ModelError(f"{name}: ds={self.ds:g} is below ds_min={self.ds_min:g}; raise "
+                             "ds or lower ds_min")
+        if not 0 < float(self.max_turn) <= np.pi:
+            raise ModelError(f"{name}: max_turn must be an angle in (0, pi] rad, got "
+                             f"{self.max_turn!r}")
+        object.__setattr__(self, "max_turn", float(self.max_turn))
+        if int(self.corrector_max_iter) != self.corrector_max_iter or self.corrector_max_iter < 1:
+            raise ModelError(f"{name}: corrector_max_iter must be a positive integer, got "
+                             f"{self.corrector_max_iter!r}")
+        object.__setattr__(self, "corrector_max_iter", int(self.corrector_max_iter))
+        object.__setattr__(self, "chord", bool(self.chord))
+        if self.tangent is not None:
+            t = np.asarray(self.tangent, dtype=float).ravel()
+            if t.size == 0 or not np.all(np.isfinite(t)) or not np.any(t):
+                raise ModelError(f"{name}: tangent must be a finite non-zero vector, got "
+                                 f"{self.tangent!r}")
+            object.__setattr__(self, "tangent", tuple(t.tolist()))
+
+
+@dataclass(frozen=True)
+class Natural:
+    """Natural-parameter continuation: fixed points at given values of the parameter(s),
+    each found by damped Newton (:func:`~walkerlab.analysis.orbits.find_periodic_orbit`)
+    from the secant through the last two (from the start for the first two steps).
+
+    Parameters
+    ----------
+    values : sequence
+        The parameter values, in the order they are visited (the parameter's units). With
+        several parameters (``parameter`` a tuple of names, moved together along a path)
+        each value is a sequence of their values; the secant is then scaled by the
+        projection of the step on the last one.
+    max_iter : int
+        Newton iterations per solve.
+
+    Caveat: no step control and no bifurcation detection: a step across a fold fails (a
+    :class:`~walkerlab.errors.ConvergenceError`), and the Newton solve may land on another
+    branch when the values are far apart.
+
+    Raises
+    ------
+    ModelError
+        If ``values`` is empty or ``max_iter`` is not a positive integer.
+    """
+
+    values: tuple
+    max_iter: int = 40
+
+    def __post_init__(self):
+        values = tuple(tuple(float(x) for x in v) if np.ndim(v) else float(v)
+                       for v in self.values)
+        if not values:
+            raise ModelError("Natural: values is empty; give at least one parameter value")
+        object.__setattr__(self, "values", values)
+        if int(self.max_iter) != self.max_iter or self.max_iter < 1:
+            raise ModelError(f"Natural: max_iter must be a positive integer, got "
+                             f"{self.max_iter!r}")
+        object.__setattr__(self, "max_iter", int(self.max_iter))
+
+
+@dataclass(frozen=True)
+class ContinuationSettings:
+    """What a continuation watches and when it stops, whatever the algorithm.
+
+    Parameters
+    ----------
+    bounds : (float, float)
+        Stop when the parameter leaves this interval (the parameter's units; increasing).
+    max_points : int
+        Most branch points (the start included).
+    tol : float
+        Newton tolerance: ``max|F(z) − z − shift|`` of every solve (map coordinates' units).
+    detect : sequence of str
+        Which of ``"fold"``, ``"branch_point"``, ``"flip"``, ``"neimark_sacker"`` to detect
+        (pseudo-arclength only), in this order.
+    grazing : sequence of str
+        Event names whose clearance (see :class:`~walkerlab.Trajectory`) is monitored; a
+        zero crossing is a grazing bifurcation (pseudo-arclength only).
+    locate : bool
+        Locate detected bifurcations precisely (extra corrector solves).
+    method : {"analytic", "fd"}
+        Map Jacobians from the variational equations or by central differences.
+    progress : bool, "all" or callable
+        Print a line at most every 5 s (``True``), every point (``"all"``), or pass lines
+        to a callable.
+
+    :class:`Natural` steps use only ``tol``, ``method`` and ``progress``: they visit the
+    values they are given, detect nothing and have no bounds.
+
+    Raises
+    ------
+    ModelError
+        For bounds that are not increasing, a non-positive ``max_points`` or ``tol``, an
+        unknown or repeated test in ``detect``, or an unknown ``method``.
+    """
+
+    bounds: tuple = (-np.inf, np.inf)
+    max_points: int = 200
+    tol: float = 1e-10
+    detect: tuple = TESTS
+    grazing: tuple = ()
+    locate: bool = True
+    method: str = "analytic"
+    progress: bool | str | Callable = True
+
+    def __post_init__(self):
+        name = "ContinuationSettings"
+        bounds = tuple(self.bounds)
+        if len(bounds) != 2 or not float(bounds[0]) < float(bounds[1]):
+            raise ModelError(f"{name}: bounds must be an increasing pair (low, high), got "
+                             f"{self.bounds!r}")
+        object.__setattr__(self, "bounds", bounds)
+        if int(self.max_points) != self.max_points or self.max_points < 1:
+            raise ModelError(f"{name}: max_points must be a positive integer, got "
+                             f"{self.max_points!r}")
+        object.__setattr__(self, "max_points", int(self.max_points))
+        object.__setattr__(self, "tol", _positive(name, "tol", self.tol))
+        detect = (self.detect,) if isinstance(self.detect, str) else tuple(self.detect)
+        for kind in detect:
+            if kind not in TESTS:
+                hint = " (grazing is monitored with grazing=(event names,))" \
+                    if kind == "grazing" else ""
+                raise ModelError(f"{name}: unknown bifurcation test {kind!r} in detect; choose "
+                                 f"from {TESTS}{hint}")
+        if len(set(detect)) != len(detect):
+            raise ModelError(f"{name}: detect names a test twice: {detect}")
+        object.__setattr__(self, "detect", detect)
+        grazing = (self.grazing,) if isinstance(self.grazing, str) else tuple(self.grazing)
+        object.__setattr__(self, "grazing", grazing)
+        if self.method not in ("analytic", "fd"):
+            raise ModelError(f"{name}: method must be 'analytic' or 'fd', got {self.method!r}")
+        if not (isinstance(self.progress, bool) or self.progress == "all"
+                or callable(self.progress)):
+            raise ModelError(f"{name}: progress must be True, False, 'all' or a callable, got "
+                             f"{self.progress!r}")
 
 
 @dataclass(frozen=True)
@@ -105,8 +325,28 @@ class Bifurcation:
         return f"Bifurcation({self.kind}, parameter={self.parameter:.10g}{d})"
 
 
+class _OrbitArrays:
+    """Arrays over the orbits of a branch (``_orbit_list`` gives them in order)."""
+
+    def _orbit_list(self) -> list:
+        raise NotImplementedError
+
+    @property
+    def spectral_radius(self) -> np.ndarray:
+        return np.array([o.spectral_radius for o in self._orbit_list()])
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([o.stable for o in self._orbit_list()])
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        """Multipliers of every point, shape (points, dim), by decreasing modulus."""
+        return np.array([o.multipliers for o in self._orbit_list()])
+
+
 @dataclass
-class Branch:
+class Branch(_OrbitArrays):
     """A continued branch of fixed points.
 
     Attributes
@@ -139,18 +379,8 @@ class Branch:
     def z(self) -> np.ndarray:
         return np.array([pt.z for pt in self.points])
 
-    @property
-    def spectral_radius(self) -> np.ndarray:
-        return np.array([pt.orbit.spectral_radius for pt in self.points])
-
-    @property
-    def stable(self) -> np.ndarray:
-        return np.array([pt.orbit.stable for pt in self.points])
-
-    @property
-    def multipliers(self) -> np.ndarray:
-        """Multipliers of every point, shape (points, dim), by decreasing modulus."""
-        return np.array([pt.orbit.multipliers for pt in self.points])
+    def _orbit_list(self) -> list:
+        return [pt.orbit for pt in self.points]
 
     def of_kind(self, kind: str) -> list:
         """The located bifurcations of one kind."""
@@ -322,14 +552,59 @@ def _ns_test(mu):
     return float(np.real(prod))
 
 
-def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1,
-                 ds: float = 1e-3, ds_min: float = 1e-8, ds_max: float = 1e-2,
-                 max_points: int = 200, bounds: tuple[float, float] = (-np.inf, np.inf),
-                 tol: float = 1e-10, corrector_max_iter: int = 8,
-                 detect: Sequence[str] = TESTS, grazing: Sequence[str] = (),
-                 locate: bool = True, method: str = "analytic", max_turn: float = 0.5,
-                 max_correction: float = 0.3, chord: bool = True, scale: float = 1.0,
-                 tangent=None, progress: bool | str | Callable = True) -> Branch:
+@dataclass
+class NaturalBranch(_OrbitArrays):
+    """Fixed points at given parameter values (the result of :class:`Natural` steps).
+
+    Indexing and iteration give the orbits (``branch[-1]`` is the last one).
+
+    Attributes
+    ----------
+    map : Map
+    parameters : tuple of str
+        The parameters stepped (one, or several moved together).
+    values : ndarray, shape (steps, len(parameters))
+        Their values at each step.
+    orbits : list of PeriodicOrbit
+        The fixed point at each step, with its multipliers.
+    wall_time : float
+        Seconds spent.
+    """
+
+    map: Map
+    parameters: tuple
+    values: np.ndarray
+    orbits: list = field(default_factory=list)
+    wall_time: float = 0.0
+
+    def __len__(self) -> int:
+        return len(self.orbits)
+
+    def __getitem__(self, k):
+        return self.orbits[k]
+
+    def __iter__(self):
+        return iter(self.orbits)
+
+    @property
+    def parameter_values(self) -> np.ndarray:
+        """The values of a single stepped parameter, shape (steps,)."""
+        if len(self.parameters) != 1:
+            raise ModelError(f"natural steps in {self.parameters}: several parameters; read "
+                             "values (one column per parameter)")
+        return self.values[:, 0]
+
+    @property
+    def z(self) -> np.ndarray:
+        return np.array([o.z for o in self.orbits])
+
+    def _orbit_list(self) -> list:
+        return self.orbits
+
+
+def continuation(fmap: Map, start, parameter, algorithm: PseudoArclength | Natural = PseudoArclength(),
+                 settings: ContinuationSettings = ContinuationSettings(), *, p=None,
+                 direction: int = 1) -> Branch | NaturalBranch:
     """Continue a branch of fixed points of ``fmap`` in one parameter.
 
     Parameters
@@ -337,65 +612,56 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
     fmap : Map
         A PoincareMap (periodic orbits) or any map.
     start : PeriodicOrbit or array-like
-        A converged orbit, or an initial guess of ``z`` (solved first at the start value).
+        A converged orbit, or an initial guess of ``z`` (solved first at the start value;
+        :class:`Natural` steps start their first solve from it instead).
     parameter : str
-        Name of the continuation parameter.
+        Name of the continuation parameter (:class:`Natural`: or a tuple of names, moved
+        together).
+    algorithm : PseudoArclength or Natural
+        How to step (:class:`PseudoArclength`: step sizes, scaling, corrector).
+    settings : ContinuationSettings
+        Bounds, number of points, tolerance, what to detect, progress.
     p : mapping or array-like, optional
         Parameters (when ``start`` is a guess); the start value of ``parameter`` is taken
         from here (or from ``start.p``). Given with a ``PeriodicOrbit`` start, a mapping
         changes those entries of the orbit's parameters (the start is corrected there); a
-        full array replaces them.
+        full array replaces them. For :class:`Natural` steps: the parameters held fixed.
     direction : {+1, -1}
-        Initial direction of the parameter.
-    ds, ds_min, ds_max : float
-        Initial, smallest and largest arclength step in ``(z, λ)``.
-    max_points : int
-    bounds : (float, float)
-        Stop when the parameter leaves this interval.
-    tol : float
-        Newton tolerance of the corrector.
-    corrector_max_iter : int
-    detect : sequence of str
-        Which of ``"fold"``, ``"branch_point"``, ``"flip"``, ``"neimark_sacker"`` to detect.
-    grazing : sequence of str
-        Event names whose clearance (see :class:`~walkerlab.Trajectory`) is monitored; a
-        zero crossing is a grazing bifurcation.
-    locate : bool
-        Locate detected bifurcations precisely (extra corrector solves).
-    method : {"analytic", "fd"}
-        Map Jacobians from the variational equations or by central differences.
-    max_turn : float
-        Largest angle (rad) between successive tangents before the step is halved.
-    max_correction : float
-        Largest corrector displacement, as a fraction of the step, before the step is halved
-        (a larger one usually means the corrector landed on a nearby branch).
-    tangent : array-like, optional
-        Initial tangent (branch switching); default the null vector of the Jacobian.
-    chord : bool
-        Correct with the previous point's Jacobian first (plain map evaluations), computing
-        sensitivities once per point (default); ``False``: full Newton at every iteration.
-    scale : float
-        Typical size of a parameter change: the arclength is measured in ``(z, λ/scale)``,
-        so a small ``scale`` makes parameter changes count more (steps ``ds`` then advance
-        the parameter by about ``ds·scale`` where the branch is flat in ``z``).
-    progress : bool, "all" or callable
-        Print a line at most every 5 s (``True``), every point (``"all"``), or pass lines
-        to a callable.
+        Initial direction of the parameter (pseudo-arclength; :class:`Natural` steps go
+        in the order of their values and must keep the default).
 
     Returns
     -------
     Branch
+        For :class:`PseudoArclength`.
+    NaturalBranch
+        For :class:`Natural`: one orbit per value.
 
     Raises
     ------
     ContinuationError
         If the first point cannot be computed (the partial branch is attached).
+    ConvergenceError
+        If a :class:`Natural` step's Newton solve fails.
+    ModelError
+        For an unknown algorithm or a direction other than ±1.
     """
+    if direction not in (1, -1):
+        raise ModelError(f"direction must be +1 or -1, got {direction!r}")
+    if isinstance(algorithm, Natural):
+        if direction != 1:
+            raise ModelError("Natural steps go in the order of their values: reverse the "
+                             "values instead of passing direction=-1")
+        return _natural(fmap, start, parameter, algorithm, settings, p)
+    if not isinstance(algorithm, PseudoArclength):
+        raise ModelError(f"unknown continuation algorithm {algorithm!r}: pass PseudoArclength(...) "
+                         "or Natural(...)")
+    if not isinstance(settings, ContinuationSettings):
+        raise ModelError(f"settings must be a ContinuationSettings, got {type(settings).__name__}")
+    alg, st = algorithm, settings
     t_start = time.perf_counter()
-    report = Progress("continuation", progress)
-    for kind in detect:
-        if kind not in TESTS:
-            raise ModelError(f"unknown bifurcation test {kind!r}; choose from {TESTS}")
+    report = Progress("continuation", st.progress)
+    tol, max_iter, bounds, max_points = st.tol, alg.corrector_max_iter, st.bounds, st.max_points
     if isinstance(start, PeriodicOrbit):
         if p is None or isinstance(p, Mapping):        # the orbit's own, some changed
             p0 = fmap.parameter_vector(start.p, **(p or {}))
@@ -405,48 +671,52 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
     else:
         p0 = fmap.parameter_vector(p)
         z0 = find_periodic_orbit(fmap, start, p0, tol=tol).z
-    prob = _Problem(fmap, parameter, p0, method, grazing, scale)
+    prob = _Problem(fmap, parameter, p0, st.method, st.grazing, alg.scale)
     branch = Branch(fmap, parameter, scale=prob.scale)
     u = np.append(z0, p0[prob.k] / prob.scale)
     try:
         ev, G, J = prob.evaluate(u)
         if np.max(np.abs(G)) > 10 * tol:
-            u, ev, J, _ = prob.correct(u, np.eye(u.size)[-1], tol, corrector_max_iter)
+            u, ev, J, _ = prob.correct(u, np.eye(u.size)[-1], tol, max_iter)
     except (ConvergenceError, IntegrationError) as exc:
         raise ContinuationError(f"the start point is not a fixed point: {exc}", branch) from exc
+    tangent = alg.tangent
     t0 = np.asarray(tangent, dtype=float) if tangent is not None else _tangent(J)
+    if t0.size != u.size:
+        raise ModelError(f"PseudoArclength.tangent has {t0.size} entries; the branch's "
+                         f"unknowns (z, {parameter}) have {u.size}")
     t0 = t0 / np.linalg.norm(t0)
     if tangent is None and t0[-1] * direction < 0:
         t0 = -t0
     branch.points.append(prob.point(u, ev, J, t0))
-    step = ds
+    step = alg.ds
     while len(branch.points) < max_points:
         cur = branch.points[-1]
         try:
             u_pred = cur.u + step * cur.tangent
-            u_new, ev, J, iters = prob.correct(u_pred, cur.tangent, tol, corrector_max_iter,
-                                               cur.jacobian if chord else None)
-            if np.linalg.norm(u_new - u_pred) > max_correction * step:
+            u_new, ev, J, iters = prob.correct(u_pred, cur.tangent, tol, max_iter,
+                                               cur.jacobian if alg.chord else None)
+            if np.linalg.norm(u_new - u_pred) > alg.max_correction * step:
                 raise ConvergenceError("the corrector moved far from the predictor (another "
                                        "branch nearby?)")
             new = prob.point(u_new, ev, J, cur.tangent)
-            if new.tangent @ cur.tangent < np.cos(max_turn):
+            if new.tangent @ cur.tangent < np.cos(alg.max_turn):
                 raise ConvergenceError("tangent turned too far")
         except (ConvergenceError, IntegrationError, np.linalg.LinAlgError) as exc:
             step *= 0.5
-            if step < ds_min:
+            if step < alg.ds_min:
                 branch.stop_reason = f"step size below ds_min at {parameter}={cur.parameter:.10g} ({exc})"
                 break
             continue
         branch.points.append(new)
         k = len(branch.points) - 2
-        _detect(prob, branch, k, step, detect, locate, tol, corrector_max_iter)
+        _detect(prob, branch, k, step, st.detect, st.locate, tol, max_iter)
         report(f"point {len(branch.points)}: {parameter} = {new.parameter:.8g}, ds = {step:.2e},"
                f" |mu|max = {new.orbit.spectral_radius:.5g}")
         if iters <= 2:
-            step = min(step * 1.5, ds_max)
+            step = min(step * 1.5, alg.ds_max)
         elif iters >= 5:
-            step = max(step * 0.5, ds_min)
+            step = max(step * 0.5, alg.ds_min)
         if not bounds[0] <= new.parameter <= bounds[1]:
             branch.stop_reason = f"{parameter} left the bounds {bounds}"
             break
@@ -454,6 +724,44 @@ def continuation(fmap: Map, start, parameter: str, *, p=None, direction: int = 1
         branch.stop_reason = f"max_points={max_points} reached"
     branch.wall_time = time.perf_counter() - t_start
     return branch
+
+
+def _natural(fmap: Map, start, parameter, algorithm: Natural, settings: ContinuationSettings,
+             p) -> NaturalBranch:
+    """:class:`Natural` steps (see :func:`continuation`)."""
+    t_start = time.perf_counter()
+    report = Progress("natural continuation", settings.progress)
+    names = (parameter,) if isinstance(parameter, str) else tuple(parameter)
+    if isinstance(start, PeriodicOrbit):
+        fixed = dict(zip(fmap.parameter_names, fmap.parameter_vector(start.p, **(
+            p if isinstance(p, Mapping) else {})).tolist()))
+        z = start.z
+    else:
+        fixed = dict(p) if isinstance(p, Mapping) else (
+            {} if p is None else dict(zip(fmap.parameter_names,
+                                          fmap.parameter_vector(p).tolist())))
+        z = start
+    orbits, zs, vs = [], [np.asarray(z, dtype=float)], []
+    for v in algorithm.values:
+        v = np.asarray(v, dtype=float).reshape(-1)
+        if v.size != len(names):
+            raise ModelError(f"natural steps in {names}: got {v.size} values for a step")
+        if len(zs) > 2:
+            step, last = v - vs[-1], vs[-1] - vs[-2]
+            guess = (zs[-1] + (zs[-1] - zs[-2]) * step[0] / last[0] if len(names) == 1
+                     else zs[-1] + (zs[-1] - zs[-2]) * (step @ last / (last @ last)))
+        else:
+            guess = zs[-1]
+        orbit = find_periodic_orbit(fmap, guess, p=dict(fixed, **dict(zip(names, v.tolist()))),
+                                    tol=settings.tol, max_iter=algorithm.max_iter,
+                                    method=settings.method)
+        orbits.append(orbit)
+        zs.append(orbit.z)
+        vs.append(v)
+        report(f"step {len(orbits)}: {', '.join(names)} = {v.tolist()}, "
+               f"|mu|max = {orbit.spectral_radius:.5g}")
+    return NaturalBranch(fmap, names, np.array(vs), orbits,
+                         wall_time=time.perf_counter() - t_start)
 
 
 def _detect(prob, branch, k, step, detect, locate, tol, max_iter):
@@ -551,8 +859,10 @@ class _IteratedMap(Map):
         return MapEvaluation(z, v, A if jacobian else None, B if params else None, p, ev.extra)
 
 
-def switch_branch(branch: Branch, bifurcation: Bifurcation, *, ds: float | None = None,
-                  direction: int = 1, **options) -> Branch:
+def switch_branch(branch: Branch, bifurcation: Bifurcation,
+                  algorithm: PseudoArclength = PseudoArclength(),
+                  settings: ContinuationSettings = ContinuationSettings(), *,
+                  direction: int = 1, max_iter: int = 12) -> Branch:
     """Start the branch that bifurcates at a flip (the period-doubled orbit) or a branch point.
 
     Parameters
@@ -561,13 +871,17 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation, *, ds: float | None 
         The branch on which ``bifurcation`` was located.
     bifurcation : Bifurcation
         Of kind ``"flip"`` or ``"branch_point"``.
-    ds : float, optional
-        First step along the new branch (default: a tenth of the last step's ``ds_max``
-        scale, 1e-3).
+    algorithm : PseudoArclength
+        As for :func:`continuation`; ``ds`` is also the distance of the first point off the
+        bifurcation point. Its ``scale`` and ``tangent`` are replaced: the new branch keeps
+        the old one's scaling, and starts along the bifurcating direction.
+    settings : ContinuationSettings
+        As for :func:`continuation`.
     direction : {+1, -1}
         Which way along the new branch to go first.
-    **options
-        Passed to :func:`continuation`.
+    max_iter : int
+        Newton iterations of the first solve on the new branch (from a predictor off the
+        old one: it may need more than the corrector's ``corrector_max_iter``).
 
     Returns
     -------
@@ -577,9 +891,12 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation, *, ds: float | None 
     if bifurcation.kind not in ("flip", "branch_point"):
         raise ModelError(f"branch switching needs a flip or a branch point, not "
                          f"{bifurcation.kind!r}")
+    if not isinstance(algorithm, PseudoArclength):
+        raise ModelError(f"branch switching continues by pseudo-arclength; got {algorithm!r}")
+    if direction not in (1, -1):
+        raise ModelError(f"direction must be +1 or -1, got {direction!r}")
     pt = bifurcation.point
-    ds = 1e-3 if ds is None else ds
-    options.pop("scale", None)                  # the new branch keeps the old one's scaling
+    ds = algorithm.ds
     if bifurcation.kind == "flip":
         fmap = iterated_map(branch.map, 2)
         mu = pt.orbit.multipliers
@@ -587,8 +904,7 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation, *, ds: float | None 
         t_new = np.append(v / np.linalg.norm(v), 0.0)
     else:
         fmap = branch.map
-        prob = _Problem(fmap, branch.parameter, pt.orbit.p, options.get("method", "analytic"), (),
-                        branch.scale)
+        prob = _Problem(fmap, branch.parameter, pt.orbit.p, settings.method, (), branch.scale)
         _, _, J = prob.evaluate(pt.u)
         _, _, vt = np.linalg.svd(J)
         null = vt[-2:].T                          # two smallest singular directions
@@ -597,17 +913,17 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation, *, ds: float | None 
         w = null @ np.array([-c[1], c[0]])        # in the null plane, orthogonal to t_old
         t_new = w / np.linalg.norm(w)
     t_new = direction * t_new
-    prob = _Problem(fmap, branch.parameter, pt.orbit.p, options.get("method", "analytic"),
-                    options.get("grazing", ()), branch.scale)
-    tol = options.get("tol", 1e-10)
-    u, ev, J, _ = prob.correct(pt.u + ds * t_new, t_new, tol, options.get("corrector_max_iter", 12))
+    prob = _Problem(fmap, branch.parameter, pt.orbit.p, settings.method, settings.grazing,
+                    branch.scale)
+    u, ev, J, _ = prob.correct(pt.u + ds * t_new, t_new, settings.tol, max_iter)
     if np.linalg.norm(u[:-1] - pt.z) < 0.1 * ds:
         raise ContinuationError("branch switching fell back onto the original branch; try a "
                                 "larger ds or the other direction", branch)
     start = orbit_from_evaluation(fmap, ev, 0.0, 0, [])
     t_start = _tangent(J, t_new)
-    return continuation(fmap, start, branch.parameter, tangent=t_start, ds=ds,
-                        scale=branch.scale, **options)
+    return continuation(fmap, start, branch.parameter,
+                        dataclasses.replace(algorithm, tangent=t_start, scale=branch.scale),
+                        settings)
 
 
 @dataclass
@@ -658,3 +974,79 @@ class BranchRecord:
                     multipliers=[[[m.real, m.imag] for m in row] for row in self.multipliers],
                     stable=self.stable.tolist(), bifurcations=self.bifurcations,
                     stop_reason=self.stop_reason, wall_time=self.wall_time, period=self.period)
+
+
+@dataclass(frozen=True)
+class StepAcross:
+    """A map evaluated at four parameter values ``step`` apart around ``value``
+    (:func:`step_across`): the steps of its image below, across and above ``value``.
+
+    Attributes
+    ----------
+    parameter : str
+    value, step : float
+        The parameter value tested and the spacing (the parameter's units).
+    below, across, above : ndarray
+        The image's steps from ``value − 1.5 step`` to ``value − 0.5 step``, across
+        ``value``, and from ``value + 0.5 step`` to ``value + 1.5 step`` (map coordinates).
+    coordinate : int
+        The coordinate whose step across departs most from the mean of the steps on either
+        side: a jump of the map shows there, the step across much larger than those beside.
+    rate_below, rate_above : float
+        Largest change of the other coordinates per unit of the parameter on each side: a
+        corner (a jump of the derivative) shows as the two differing (NaN for a map of one
+        coordinate).
+    """
+
+    parameter: str
+    value: float
+    step: float
+    below: np.ndarray
+    across: np.ndarray
+    above: np.ndarray
+    coordinate: int
+    rate_below: float
+    rate_above: float
+
+    @property
+    def jump_ratio(self) -> float:
+        """``|across|`` over the larger of ``|below|`` and ``|above|`` in :attr:`coordinate`:
+        about 1 where the map is smooth, large at a jump."""
+        a = self.coordinate
+        return float(abs(self.across[a]) / max(abs(self.below[a]), abs(self.above[a])))
+
+
+def step_across(fmap: Map, z, parameter: str, value: float, step: float = 1e-7, *,
+                p=None) -> StepAcross:
+    """Does ``fmap`` jump, or turn a corner, at ``parameter = value``? Evaluates the map at
+    ``z`` at four values ``step`` apart, two below and two above ``value`` (four plain map
+    evaluations), e.g. where a continuation stalled.
+
+    Parameters
+    ----------
+    fmap : Map
+    z : array-like
+        The point (map coordinates), e.g. the branch's last fixed point.
+    parameter : str
+    value, step : float
+        Where to test and the spacing (the parameter's units). The step must be small
+        against the map's smooth variation and large against its rounding.
+    p : mapping, optional
+        Other parameters (default: the map's own).
+
+    Returns
+    -------
+    StepAcross
+    """
+    z = np.asarray(z, dtype=float)
+    base = dict(p or {})
+    img = {k: fmap.evaluate(z, p=dict(base, **{parameter: value + k * step})).image
+           for k in (-1.5, -0.5, 0.5, 1.5)}
+    below, across, above = img[-0.5] - img[-1.5], img[0.5] - img[-0.5], img[1.5] - img[0.5]
+    a = int(np.argmax(np.abs(across - 0.5 * (below + above))))
+    others = np.arange(across.size) != a
+    if not others.any():                    # a one-dimensional map: no other coordinates
+        return StepAcross(parameter, value, step, below, across, above, a, np.nan, np.nan)
+    return StepAcross(parameter, value, step, below, across, above, a,
+                      rate_below=float(np.max(np.abs(below[others])) / step),
+                      rate_above=float(np.max(np.abs(above[others])) / step))
