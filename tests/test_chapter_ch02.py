@@ -5,6 +5,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from verdict_checks import assert_breaks, assert_today
 
 import walkerlab as wl
 from walkerbook.chapters import ch02_normal_forms as ch2
@@ -40,20 +41,6 @@ TODAY = {
 
 NAMES = {(1, 0): "u", (0, 1): "δ", (2, 0): "u²", (1, 1): "u δ", (0, 2): "δ²", (3, 0): "u³",
          (2, 1): "u² δ", (1, 2): "u δ²", (0, 3): "δ³"}
-
-
-def assert_today(verdict):
-    status, checks = TODAY[verdict.claim]
-    assert verdict.checks == checks
-    assert verdict.status == status
-    assert all(c.value for c in verdict.criteria)
-
-
-def assert_breaks(verdict, name):
-    """``name`` fails, every other criterion is as today, and the status changed."""
-    status, checks = TODAY[verdict.claim]
-    assert verdict.checks == dict(checks, **{name: False})
-    assert verdict.status != status
 
 
 @pytest.fixture(scope="module")
@@ -109,41 +96,42 @@ def accuracy(s, *, gait=None, max_residual=None, live_difference=0.0):
 
 
 def test_example_verdict_is_todays(example):
-    assert_today(ch2.example_verdict(**example))
+    assert_today(ch2.example_verdict(**example), TODAY)
 
 
 def test_example_verdict_can_fail(example):
     assert_breaks(ch2.example_verdict(**dict(example, order=1.0)),
-                  "plain stencils converge at order 2")
+                  "plain stencils converge at order 2", TODAY)
     assert_breaks(ch2.example_verdict(**dict(example, g3_error=1e-10)),
-                  "error estimate bounds the actual error (factor 10)")
+                  "error estimate bounds the actual error (factor 10)", TODAY)
 
 
 def test_singular_limit_verdict_is_todays(stored):
-    assert_today(singular_limit(stored))
+    assert_today(singular_limit(stored), TODAY)
 
 
 def test_singular_limit_verdict_can_fail(stored):
     scan = stored["scan"]
     louder = dataclasses.replace(scan, fast=tuple(f * 1e6 for f in scan.fast))
     assert_breaks(singular_limit(stored, scan=louder),
-                  "fast lateral multipliers vanish as the feet widen (< 1e-3 for w >= 2 m)")
+                  "fast lateral multipliers vanish as the feet widen (< 1e-3 for w >= 2 m)", TODAY)
     off = np.asarray(stored["reference"]) + 1e-5
     assert_breaks(singular_limit(stored, planar_reference=off),
-                  "planar block equals the 2D walker's multipliers (1e-6)")
+                  "planar block equals the 2D walker's multipliers (1e-6)", TODAY)
     even = dict(stored["terms"])
     even[(2, 0)] = dataclasses.replace(even[(2, 0)], value=1.0)
     assert_breaks(singular_limit(stored, terms=even),
-                  "normal form in eps: odd in the heading, eps-coefficients converge at order 2")
+                  "normal form in eps: odd in the heading, eps-coefficients converge at order 2",
+                  TODAY)
     grid = stored["grid"]
     flat = dataclasses.replace(grid, slow=np.where(grid.widths >= 2.0, -1.1, grid.slow))
     assert_breaks(singular_limit(stored, grid=flat),
                   "heading multiplier tends to the neutral -1: max |lambda + 1| shrinks from "
-                  "w < 0.5 m to 0.5-2 m to w >= 2 m")
+                  "w < 0.5 m to 0.5-2 m to w >= 2 m", TODAY)
 
 
 def test_accuracy_verdict_is_todays(stored):
-    assert_today(accuracy(stored))
+    assert_today(accuracy(stored), TODAY)
 
 
 def test_accuracy_verdict_can_fail(stored):

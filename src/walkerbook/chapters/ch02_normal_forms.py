@@ -368,15 +368,17 @@ def example_verdict(*, max_deviation: float, g3: float, g3_error: float, g2: flo
         Criterion("Example 2 coefficients equal the analytic ones (1e-8)",
                   max_deviation < 1e-8, f"largest deviation {max_deviation:.1e}"),
         Criterion("invariant g3 of the conjugated map to 1e-7 after Richardson",
-                  err < 1e-7 and abs(g2) < 1e-8, f"|g3 - 1/(mu-1)| = {err:.1e}, |g2| = {abs(g2):.1e}"),
+                  err < 1e-7 and abs(g2) < 1e-8,
+                  f"|g3 - 1/(mu-1)| = {err:.1e}, |g2| = {abs(g2):.1e}"),
         Criterion("plain stencils converge at order 2", 1.7 < order < 2.3,
                   f"observed order {order:.2f}"),
         Criterion("error estimate bounds the actual error (factor 10)",
                   err <= 10 * g3_error + 1e-12, f"error {err:.1e}, estimate {g3_error:.1e}"),
     )
     return Verdict("P2.example",
-                   f"g3 = 1/(mu-1) and h2 = 1/(mu-1), h3 = 0 to {max_deviation:.0e} (mu = 0.2, 0.5, "
-                   f"0.8); through a nonlinear change of coordinates g3 = {g3:.10f} vs {exact:.10f}",
+                   f"g3 = 1/(mu-1) and h2 = 1/(mu-1), h3 = 0 to {max_deviation:.0e} (mu = 0.2, "
+                   "0.5, 0.8); through a nonlinear change of coordinates "
+                   f"g3 = {g3:.10f} vs {exact:.10f}",
                    criteria,
                    "walkerlab.centre_manifold with the appendix-B stencils and Richardson "
                    "extrapolation; tests/test_normal_forms.py also checks maps with known "
