@@ -469,7 +469,7 @@ def accuracy_verdict(accuracy: Accuracy, *, max_residual: float,
         Criterion("still valid at w = 0.84 m: drift per step within 25 %", a.step_height < 0.25,
                   f"{a.step_height:.1%}"),
         Criterion("fixed point u = 0 of the reduced map is a gait at every width",
-                  max_residual < 1e-8, f"largest residual {max_residual:.1e} (below 1e-8)"),
+                  max_residual < 1e-8, f"largest residual {max_residual:.1e}"),
         Criterion("asymmetric walker: drift per stride within 10 % for 1.5 m <= w <= 4 m "
                   "(mu = 1e-3)", a.stride_wide < 0.1, f"{a.stride_wide:.1%}"),
         Criterion("asymmetric walker: drift per stride within 25 % at w = 0.84 m (mu = 1e-3)",

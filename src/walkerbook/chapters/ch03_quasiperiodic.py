@@ -355,7 +355,7 @@ def nordmark_verdict(scans: dict) -> Verdict:
                   chaos_small[0.8] == 1.0 and chaos_small[0.9] == 1.0,
                   f"chaotic at {chaos_small[0.8]:.1%} and {chaos_small[0.9]:.1%} of mu"),
         Criterion("periodic windows for lambda = 0.5", periodic[0.5] > 0.05,
-                  f"exponent < -1e-3 at {periodic[0.5]:.1%} of mu (more than 5 %)"),
+                  f"exponent < -1e-3 at {periodic[0.5]:.1%} of mu"),
         Criterion("periodic for small lambda = 0.2 (exponent < 0 at >= 95 % of mu)",
                   periodic[0.2] >= 0.95, f"exponent < -1e-3 at {periodic[0.2]:.1%} of mu"),
     )
