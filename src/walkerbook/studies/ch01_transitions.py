@@ -15,7 +15,8 @@ import numpy as np
 from walkerlab.analysis.continuation import (ContinuationSettings, Natural, PseudoArclength,
                                              continuation, is_genuine_neimark_sacker, iterated_map,
                                              neimark_sacker_angle, step_across, switch_branch)
-from walkerlab.analysis.grazing import correction_order, power_law_exponent
+from walkerlab.analysis.fits import power_law_fit
+from walkerlab.analysis.grazing import correction_order
 from walkerlab.analysis.normal_forms import centre_manifold
 from walkerlab.analysis.orbits import find_periodic_orbit, multipliers_of
 from walkerlab.errors import ContinuationError, ModelError, WalkerlabError, ZenoError
@@ -1113,8 +1114,8 @@ def grazing_correction(offsets=tuple(np.logspace(-8.5, -6.5, 9)), bracket=(0.0, 
                 offsets=list(offsets), rows=rows,
                 exponent=order.exponent, vanishing=order.vanishing,
                 exponent_with_correction=order.exponent_with_correction,
-                speed_exponent=power_law_exponent([r["offset"] for r in ok],
-                                                  [r["speed"] for r in ok]),
+                speed_exponent=power_law_fit([r["offset"] for r in ok],
+                                             [r["speed"] for r in ok]).exponent,
                 per_speed=[r["correction"] / r["speed"] for r in ok],
                 coordinates=coordinates, main_coordinate=coordinates[k_main],
                 main_components=units[:, k_main].tolist())

@@ -6,7 +6,8 @@ from .continuation import (Bifurcation, Branch, BranchPoint, BranchRecord,
                            neimark_sacker_angle, step_across, switch_branch)
 from .grazing import (CorrectedMap, CorrectionOrder, GrazingCircleMap, GrazingPoint,
                       ImpactDiscontinuityMapping, SquareRootScan, correction_order,
-                      locate_grazing, power_law_exponent, square_root_map, square_root_map_scan)
+                      locate_grazing, square_root_map, square_root_map_scan)
+from .fits import PowerLawFit, RationalApproximation, closest_rational, power_law_fit
 from .invariant_curves import (InvariantCurve, RotationCurve, angular_gaps, fit_invariant_curve,
                                fit_rotation_curve, rotation_number, stroboscopic_samples)
 from .lyapunov import LyapunovSpectrum, lyapunov_spectrum, lyapunov_spectrum_map
@@ -19,12 +20,13 @@ from .poincare import PoincareMap
 __all__ = ["Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold",
            "ContinuationSettings", "CorrectedMap", "CorrectionOrder", "Natural",
            "NaturalBranch", "PseudoArclength", "StepAcross", "correction_order",
-           "power_law_exponent", "step_across", "DiscreteMap", "GrazingCircleMap", "GrazingPoint",
+           "step_across", "DiscreteMap", "GrazingCircleMap", "GrazingPoint",
            "ImpactDiscontinuityMapping", "InvariantCurve", "LyapunovSpectrum", "Map",
-           "MapEvaluation", "PeriodicOrbit", "PoincareMap", "RotationCurve", "SquareRootScan",
-           "TaylorCoefficients", "angular_gaps", "centre_manifold", "continuation",
+           "MapEvaluation", "PeriodicOrbit", "PoincareMap", "PowerLawFit",
+           "RationalApproximation", "RotationCurve", "SquareRootScan", "TaylorCoefficients",
+           "angular_gaps", "centre_manifold", "closest_rational", "continuation",
            "find_periodic_orbit", "fit_invariant_curve", "fit_rotation_curve", "iterated_map",
            "locate_grazing", "lyapunov_spectrum", "lyapunov_spectrum_map", "multipliers_of",
            "neimark_sacker_angle", "is_genuine_neimark_sacker", "observed_order",
-           "rotation_number", "square_root_map", "square_root_map_scan",
+           "power_law_fit", "rotation_number", "square_root_map", "square_root_map_scan",
            "stroboscopic_samples", "switch_branch", "taylor_coefficients"]

@@ -42,40 +42,17 @@ from ..errors import ModelError
 from ..hybrid.integrate import integrate
 from ..hybrid.system import HybridSystem
 from ..numerics import central_difference
+from .fits import power_law_fit
 from .maps import DiscreteMap, Map, MapEvaluation
 
 __all__ = ["GrazingPoint", "locate_grazing", "ImpactDiscontinuityMapping", "CorrectedMap",
            "square_root_map", "square_root_map_scan", "SquareRootScan", "GrazingCircleMap",
-           "power_law_exponent", "CorrectionOrder", "correction_order"]
+           "CorrectionOrder", "correction_order"]
 
 
 # ------------------------------------------------------------------------------------------
 # the order of a correction past grazing
 # ------------------------------------------------------------------------------------------
-
-def power_law_exponent(x, y) -> float:
-    """Exponent ``q`` of a power law ``y ≈ c·x^q``: the slope of the least-squares line
-    through ``(log x, log y)``.
-
-    Parameters
-    ----------
-    x, y : array-like of positive float
-        At least two points, ``x`` not all equal (any units: only ratios matter).
-
-    Raises
-    ------
-    ModelError
-        Fewer than two points, lengths that differ, or a value that is not positive.
-    """
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    if x.shape != y.shape or x.ndim != 1 or x.size < 2:
-        raise ModelError(f"a power-law fit needs two equal-length sequences of at least two "
-                         f"points, got shapes {x.shape} and {y.shape}")
-    if not (np.all(x > 0) and np.all(y > 0)):
-        raise ModelError("a power-law fit needs positive values (it fits on log-log axes); "
-                         "leave out zero or negative ones")
-    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
-
 
 @dataclass(frozen=True)
 class CorrectionOrder:
@@ -120,15 +97,15 @@ def correction_order(offsets, corrections, *, vanishing: float = 1e-6) -> Correc
     Raises
     ------
     ModelError
-        As :func:`power_law_exponent`, for the fit over every offset.
+        As :func:`~walkerlab.analysis.fits.power_law_fit`, for the fit over every offset.
     """
     offsets, corrections = list(offsets), list(corrections)
     top = max(corrections)
     kept = [(d, c) for d, c in zip(offsets, corrections) if c >= vanishing * top]
     return CorrectionOrder(
-        exponent=power_law_exponent(offsets, corrections),
+        exponent=power_law_fit(offsets, corrections).exponent,
         vanishing=[d for d, c in zip(offsets, corrections) if c < vanishing * top],
-        exponent_with_correction=(power_law_exponent(*zip(*kept)) if len(kept) >= 2
+        exponent_with_correction=(power_law_fit(*zip(*kept)).exponent if len(kept) >= 2
                                   else float("nan")))
 
 
