@@ -22,6 +22,7 @@ from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreMan
                        rotation_number, square_root_map,
                        square_root_map_scan, stroboscopic_samples, switch_branch,
                        taylor_coefficients)
+from .analysis import LineFit, contraction_rate, linear_fit, settling_rate
 from .errors import (ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
                      SectionError, StepSizeError, WalkerlabError, ZenoError)
@@ -46,5 +47,6 @@ __all__ = [
     "WalkerlabError", "ZenoError", "continuation", "control", "errors",
     "find_periodic_orbit", "integrate", "iterated_map", "kernels", "lyapunov_spectrum",
     "lyapunov_spectrum_map", "models", "paths", "sweep", "switch_branch", "SweepError", "walkers",
+    "LineFit", "contraction_rate", "linear_fit", "settling_rate",
     "__version__",
 ]
