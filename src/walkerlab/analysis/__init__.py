@@ -7,7 +7,8 @@ from .continuation import (Bifurcation, Branch, BranchPoint, BranchRecord,
 from .grazing import (CorrectedMap, CorrectionOrder, GrazingCircleMap, GrazingPoint,
                       ImpactDiscontinuityMapping, SquareRootScan, correction_order,
                       locate_grazing, square_root_map, square_root_map_scan)
-from .fits import PowerLawFit, RationalApproximation, closest_rational, power_law_fit
+from .fits import (LineFit, PowerLawFit, RationalApproximation, closest_rational,
+                   contraction_rate, linear_fit, power_law_fit, settling_rate)
 from .invariant_curves import (InvariantCurve, RotationCurve, angular_gaps, fit_invariant_curve,
                                fit_rotation_curve, rotation_number, stroboscopic_samples)
 from .lyapunov import LyapunovSpectrum, lyapunov_spectrum, lyapunov_spectrum_map
@@ -25,6 +26,7 @@ __all__ = ["Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifo
            "MapEvaluation", "PeriodicOrbit", "PoincareMap", "PowerLawFit",
            "RationalApproximation", "RotationCurve", "SquareRootScan", "TaylorCoefficients",
            "angular_gaps", "centre_manifold", "closest_rational", "continuation",
+           "LineFit", "contraction_rate", "linear_fit", "settling_rate",
            "find_periodic_orbit", "fit_invariant_curve", "fit_rotation_curve", "iterated_map",
            "locate_grazing", "lyapunov_spectrum", "lyapunov_spectrum_map", "multipliers_of",
            "neimark_sacker_angle", "is_genuine_neimark_sacker", "observed_order",
