@@ -18,7 +18,7 @@ from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreMan
                        centre_manifold, continuation, find_periodic_orbit, fit_invariant_curve,
                        fit_rotation_curve, iterated_map, locate_grazing, lyapunov_spectrum,
                        is_genuine_neimark_sacker, lyapunov_spectrum_map, neimark_sacker_angle,
-                       observed_order,
+                       observed_order, PowerLaw, power_law_fit,
                        rotation_number, square_root_map,
                        square_root_map_scan, stroboscopic_samples, switch_branch,
                        taylor_coefficients)
@@ -34,7 +34,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold",
     "centre_manifold", "is_genuine_neimark_sacker", "neimark_sacker_angle",
-    "observed_order",
+    "observed_order", "PowerLaw", "power_law_fit",
     "taylor_coefficients",
     "ContinuationError", "ConvergenceError", "CorrectedMap", "DiscreteMap",
     "GrazingCircleMap", "ImpactDiscontinuityMapping", "fit_invariant_curve",
