@@ -14,46 +14,41 @@ Typical use::
 
 from . import control, errors, models, paths, sweep, walkers
 from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreManifold,
-                       ContinuationSettings, CorrectedMap, CorrectionOrder, Natural,
-                       NaturalBranch, PseudoArclength, StepAcross, correction_order,
-                       step_across, DiscreteMap, GrazingCircleMap, ImpactDiscontinuityMapping,
-                       LyapunovSpectrum, Map, MapEvaluation, PeriodicOrbit, PoincareMap,
-                       centre_manifold, continuation, find_periodic_orbit, fit_invariant_curve,
-                       fit_rotation_curve, iterated_map, locate_grazing, lyapunov_spectrum,
-                       is_genuine_neimark_sacker, lyapunov_spectrum_map, neimark_sacker_angle,
-                       observed_order, PowerLawFit, RationalApproximation, closest_rational,
-                       power_law_fit,
-                       rotation_number, square_root_map,
-                       square_root_map_scan, stroboscopic_samples, switch_branch,
-                       taylor_coefficients)
-from .analysis import LineFit, contraction_rate, linear_fit, settling_rate
+                       ContinuationSettings, CorrectedMap, CorrectionOrder, DiscreteMap,
+                       GrazingCircleMap, ImpactDiscontinuityMapping, LineFit, LyapunovSpectrum,
+                       Map, MapEvaluation, Natural, NaturalBranch, PeriodicOrbit, PoincareMap,
+                       PowerLawFit, PseudoArclength, RationalApproximation, StepAcross,
+                       centre_manifold, closest_rational, continuation, contraction_rate,
+                       correction_order, find_periodic_orbit, fit_invariant_curve,
+                       fit_rotation_curve, is_genuine_neimark_sacker, iterated_map, linear_fit,
+                       locate_grazing, lyapunov_spectrum, lyapunov_spectrum_map,
+                       neimark_sacker_angle, observed_order, power_law_fit, rotation_number,
+                       settling_rate, square_root_map, square_root_map_scan, step_across,
+                       stroboscopic_samples, switch_branch, taylor_coefficients)
 from .errors import (ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
                      SectionError, StepSizeError, WalkerlabError, ZenoError)
-from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Integrator, IntegratorOptions, Parameter,
-                     Trajectory, integrate)
+from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Integrator, IntegratorOptions,
+                     Parameter, Trajectory, integrate)
 from .hybrid import kernels
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Bifurcation", "Branch", "BranchPoint", "BranchRecord", "CentreManifold",
-    "ContinuationSettings", "CorrectionOrder", "Natural", "NaturalBranch", "PseudoArclength",
-    "StepAcross", "correction_order", "step_across",
-    "centre_manifold", "is_genuine_neimark_sacker", "neimark_sacker_angle",
-    "observed_order", "PowerLawFit", "RationalApproximation", "closest_rational",
-    "power_law_fit",
-    "taylor_coefficients",
-    "ContinuationError", "ConvergenceError", "CorrectedMap", "DiscreteMap",
-    "GrazingCircleMap", "ImpactDiscontinuityMapping", "fit_invariant_curve",
-    "fit_rotation_curve", "locate_grazing", "rotation_number", "square_root_map",
-    "square_root_map_scan", "stroboscopic_samples", "Event", "EventError", "EventLog",
-    "EventRecord", "HybridSystem", "IntegrationError", "Integrator", "IntegratorOptions", "LyapunovSpectrum", "Map",
-    "MapEvaluation", "MaxStepsError", "ModelError", "NonFiniteStateError", "Parameter",
-    "PeriodicOrbit", "PoincareMap", "SectionError", "StepSizeError", "Trajectory",
-    "WalkerlabError", "ZenoError", "continuation", "control", "errors",
-    "find_periodic_orbit", "integrate", "iterated_map", "kernels", "lyapunov_spectrum",
-    "lyapunov_spectrum_map", "models", "paths", "sweep", "switch_branch", "SweepError", "walkers",
-    "LineFit", "contraction_rate", "linear_fit", "settling_rate",
-    "__version__",
+    "ContinuationError", "ContinuationSettings", "ConvergenceError", "CorrectedMap",
+    "CorrectionOrder", "DiscreteMap", "Event", "EventError", "EventLog", "EventRecord",
+    "GrazingCircleMap", "HybridSystem", "ImpactDiscontinuityMapping", "IntegrationError",
+    "Integrator", "IntegratorOptions", "LineFit", "LyapunovSpectrum", "Map", "MapEvaluation",
+    "MaxStepsError", "ModelError", "Natural", "NaturalBranch", "NonFiniteStateError",
+    "Parameter", "PeriodicOrbit", "PoincareMap", "PowerLawFit", "PseudoArclength",
+    "RationalApproximation", "SectionError", "StepAcross", "StepSizeError", "SweepError",
+    "Trajectory", "WalkerlabError", "ZenoError", "centre_manifold", "closest_rational",
+    "continuation", "contraction_rate", "control", "correction_order", "errors",
+    "find_periodic_orbit", "fit_invariant_curve", "fit_rotation_curve", "integrate",
+    "is_genuine_neimark_sacker", "iterated_map", "kernels", "linear_fit", "locate_grazing",
+    "lyapunov_spectrum", "lyapunov_spectrum_map", "models", "neimark_sacker_angle",
+    "observed_order", "paths", "power_law_fit", "rotation_number", "settling_rate",
+    "square_root_map", "square_root_map_scan", "step_across", "stroboscopic_samples", "sweep",
+    "switch_branch", "taylor_coefficients", "walkers", "__version__",
 ]
