@@ -54,10 +54,9 @@ from sympy.printing.c import C99CodePrinter
 
 import walkerlab as wl
 from walkerlab.gaits import load_gait
-from walkerlab.hybrid import core
 from walkerlab.hybrid._nrt import borrowed, keep_alive
-from walkerlab.hybrid.integrate import _STATUS_NAMES as _WL_STATUS_NAMES
-from walkerlab.hybrid.integrate import _kernel_args, _terminal_counts
+from walkerlab.hybrid.engine import layout
+from walkerlab.hybrid.integrate import kernel_args, terminal_counts
 from walkerlab.hybrid.kernel_addresses import addresses_of
 from walkerlab.hybrid.kernels import RHS_TYPE
 from walkerlab.hybrid.tableaus import tableau
@@ -74,7 +73,7 @@ WALKER_TOL = dict(rtol=1e-8, atol=1e-10)         # bench_walker.py
 #: walkerlab's defaults of the options the C reference takes, read from integrate() itself
 WL_DEFAULTS = {k: v.default for k, v in inspect.signature(wl.integrate).parameters.items()}
 #: the extra counter of the C reference: event-function evaluations
-N_EVENT_EVALS = core.N_ERR_EVENT + 1
+N_EVENT_EVALS = layout.N_ERR_EVENT + 1
 #: the target of issue 11: walkerlab within this factor of the C reference
 TARGET_RATIO = 1.5
 
@@ -306,7 +305,7 @@ def walker_library(variant: str = "2d") -> Path:
 _F64 = np.ctypeslib.ndpointer(np.float64, flags="C_CONTIGUOUS")
 _I64 = np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")
 STATUS_BAD_INPUT = -6                   # dp5_events.c: unsupported options or no memory
-_STATUS_NAMES = {**_WL_STATUS_NAMES, STATUS_BAD_INPUT: "bad_input"}
+_STATUS_NAMES = {**layout.STATUS_NAMES, STATUS_BAD_INPUT: "bad_input"}
 
 
 @dataclass
@@ -363,8 +362,9 @@ class CReference:
         n, m = self.n, self.m
         self._buf = b = dict(
             x=np.empty(n), s=np.empty(self.nsd, dtype=np.int64),
-            p=np.empty(len(self.system.parameter_vector(None))), fopts=np.zeros(core.N_FOPTS),
-            iopts=np.zeros(core.N_IOPTS, dtype=np.int64),
+            p=np.empty(len(self.system.parameter_vector(None))),
+            fopts=np.zeros(layout.N_FOPTS),
+            iopts=np.zeros(layout.N_IOPTS, dtype=np.int64),
             directions=np.ascontiguousarray(self.system.directions, dtype=np.int64),
             terminal=np.zeros(m, dtype=np.int64), info=np.zeros(N_EVENT_EVALS + 1, np.int64),
             ev_t=np.empty(capacity), ev_i=np.empty(capacity, dtype=np.int64),
@@ -433,24 +433,28 @@ class CReference:
             self._allocate(int(opt["max_events"]))
         b = self._buf
         b["x"][:], b["s"][:], b["p"][:] = x, s, p
-        for idx, value in ((core.F_RTOL, opt["rtol"]), (core.F_ATOL, opt["atol"]),
-                           (core.F_H0, opt["first_step"] or 0.0), (core.F_HMAX, opt["max_step"]),
-                           (core.F_EVENT_TOL, opt["event_tol"]), (core.F_TIME_TOL, time_tol),
-                           (core.F_SIMUL_TOL, opt["simultaneous_tol"]),
-                           (core.F_ZENO_DT, opt["zeno_dt"]), (core.F_T0, t0),
-                           (core.F_TEND, t_end)):
+        for idx, value in ((layout.F_RTOL, opt["rtol"]), (layout.F_ATOL, opt["atol"]),
+                           (layout.F_H0, opt["first_step"] or 0.0),
+                           (layout.F_HMAX, opt["max_step"]),
+                           (layout.F_EVENT_TOL, opt["event_tol"]),
+                           (layout.F_TIME_TOL, time_tol),
+                           (layout.F_SIMUL_TOL, opt["simultaneous_tol"]),
+                           (layout.F_ZENO_DT, opt["zeno_dt"]), (layout.F_T0, t0),
+                           (layout.F_TEND, t_end)):
             b["fopts"][idx] = value
-        for idx, value in ((core.I_MAX_STEPS, opt["max_steps"]),
-                           (core.I_MAX_EVENTS, opt["max_events"]),
-                           (core.I_ZENO_COUNT, opt["zeno_count"]), (core.I_SAMPLES, opt["samples"]),
-                           (core.I_EXTREMA, bool(opt["detect_extrema"]))):
+        for idx, value in ((layout.I_MAX_STEPS, opt["max_steps"]),
+                           (layout.I_MAX_EVENTS, opt["max_events"]),
+                           (layout.I_ZENO_COUNT, opt["zeno_count"]),
+                           (layout.I_SAMPLES, opt["samples"]),
+                           (layout.I_EXTREMA, bool(opt["detect_extrema"]))):
             b["iopts"][idx] = value
-        b["terminal"][:] = _terminal_counts(self.system, terminal)
+        b["terminal"][:] = terminal_counts(self.system, terminal)
         status = self.lib.wl_integrate(*self._args)
         info = b["info"]
-        ne = int(info[core.N_EVENTS])
-        stats = dict(steps=int(info[core.N_STEPS]), accepted=int(info[core.N_ACCEPTED]),
-                     rejected=int(info[core.N_REJECTED]), rhs_evaluations=int(info[core.N_RHS]),
+        ne = int(info[layout.N_EVENTS])
+        stats = dict(steps=int(info[layout.N_STEPS]), accepted=int(info[layout.N_ACCEPTED]),
+                     rejected=int(info[layout.N_REJECTED]),
+                     rhs_evaluations=int(info[layout.N_RHS]),
                      events=ne, event_evaluations=int(info[N_EVENT_EVALS]))
         return CRun(_STATUS_NAMES[status], self._t_out.value, b["x"].copy(), b["s"].copy(),
                     stats, b["ev_t"][:ne].copy(), b["ev_i"][:ne].copy(), b["ev_x"][:ne].copy(),
@@ -741,7 +745,7 @@ def cost_probes(case: Case, cref: CReference, kernel_calls: int = 200_000,
     rhs_out, ev_out = np.empty(system.n), np.empty(system.m)
     one_step = Case("one step", system, case.x0, case.s0,
                     (case.t_span[0], case.t_span[0] + 1e-6), case.tol, case.options)
-    kernels, _ = _kernel_args(system)
+    kernels, _ = kernel_args(system)
     return {
         "rhs_walkerlab": (lambda: _kernel_loop(system.rhs, X, S, p, rhs_out, kernel_calls),
                           kernel_calls),

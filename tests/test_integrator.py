@@ -376,6 +376,14 @@ def test_grazing_contact_is_detected_on_the_right_side(apex, fires):
         assert abs(clearance - 1e-7) < 1e-12 and abs(t_c - 1.0) < 1e-6
 
 
+def test_a_run_without_events_ends_in_its_start_discrete_state():
+    """The final state is copied out of the integrator's work arrays before they are
+    released (it used to be read after: this run's discrete state came out as the bits of
+    its continuous state)."""
+    tr = wl.integrate(TWIN, [-0.5 - 1e-7, 1.0], 2.0, terminal="first")
+    assert tr.status == "end" and len(tr.events) == 0
+    assert list(tr.s) == [0, 0]
+
 def test_zeno_raises_a_typed_error_in_bounded_time(ball):
     start = time.perf_counter()
     with pytest.raises(wl.ZenoError) as info:
@@ -420,22 +428,22 @@ def test_kernels_must_have_their_signature():
 def test_fast_call_path_gives_the_dispatchers_results_and_checks_its_arguments(garcia,
                                                                                 garcia_orbit):
     import importlib
-    from walkerlab.hybrid import core
+    from walkerlab.hybrid.engine import integrate_core
     from walkerlab.hybrid.kernel_addresses import KernelAddresses, addresses_of
     integrate_module = importlib.import_module("walkerlab.hybrid.integrate")
     x0 = np.array(garcia_orbit.z)
     fast = wl.integrate(garcia, x0, 10.0, stm=True)
-    run_core = integrate_module._run_core
+    run_core = integrate_module.run_core
     try:                                                      # numba's own dispatch
-        integrate_module._run_core = lambda system, kernels, *args: core.integrate_core(
-            *kernels, *args)
+        integrate_module.run_core = lambda system, kernels, *args: integrate_core(*kernels,
+                                                                                  *args)
         slow = wl.integrate(garcia, x0, 10.0, stm=True)
     finally:
-        integrate_module._run_core = run_core
+        integrate_module.run_core = run_core
     assert np.array_equal(fast.x, slow.x) and np.array_equal(fast.stm, slow.stm)
     assert fast.events.sequence() == slow.events.sequence()
     # the addresses are worked out once per model, and again if its kernels change
-    kernels, _ = integrate_module._kernel_args(garcia)
+    kernels, _ = integrate_module.kernel_args(garcia)
     first = addresses_of(garcia, kernels)
     assert addresses_of(garcia, kernels) is first
     assert np.array_equal(KernelAddresses(kernels).array, first)

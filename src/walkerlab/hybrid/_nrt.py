@@ -17,25 +17,37 @@ from numba.extending import intrinsic
 __all__ = ["borrowed", "keep_alive"]
 
 
+def _borrowed_view(context, builder, aryty, value):
+    """The view of array ``value`` (numba type ``aryty``) with a null ``meminfo``."""
+    src = context.make_array(aryty)(context, builder, value)
+    view = context.make_array(aryty)(context, builder)
+    view.meminfo = cgutils.get_null_value(view.meminfo.type)
+    view.parent = cgutils.get_null_value(view.parent.type)
+    view.nitems = src.nitems
+    view.itemsize = src.itemsize
+    view.data = src.data
+    view.shape = src.shape
+    view.strides = src.strides
+    return view._getvalue()
+
+
 @intrinsic
 def borrowed(typingctx, arr):
-    """A view of ``arr`` without a reference-count record (see the module docstring)."""
-    if not isinstance(arr, types.Array):
+    """A view of ``arr`` without a reference-count record (see the module docstring); of a
+    tuple of arrays (e.g. a namedtuple), the tuple of such views."""
+    if isinstance(arr, types.Array):
+        def codegen(context, builder, signature, args):
+            return _borrowed_view(context, builder, signature.args[0], args[0])
+    elif isinstance(arr, types.BaseTuple) and all(isinstance(t, types.Array) for t in arr):
+        def codegen(context, builder, signature, args):
+            views = args[0]
+            for k, aryty in enumerate(signature.args[0]):
+                item = builder.extract_value(args[0], k)
+                views = builder.insert_value(
+                    views, _borrowed_view(context, builder, aryty, item), k)
+            return views
+    else:
         return None
-
-    def codegen(context, builder, signature, args):
-        aryty = signature.args[0]
-        src = context.make_array(aryty)(context, builder, args[0])
-        view = context.make_array(aryty)(context, builder)
-        view.meminfo = cgutils.get_null_value(view.meminfo.type)
-        view.parent = cgutils.get_null_value(view.parent.type)
-        view.nitems = src.nitems
-        view.itemsize = src.itemsize
-        view.data = src.data
-        view.shape = src.shape
-        view.strides = src.strides
-        return view._getvalue()
-
     return arr(arr), codegen
 
 

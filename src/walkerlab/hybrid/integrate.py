@@ -1,6 +1,9 @@
 """integrate(): simulate a hybrid system, optionally with sensitivities.
 
-See :mod:`walkerlab.hybrid.core` for the algorithm and its guarantees.
+See :mod:`walkerlab.hybrid.engine` for the algorithm and its guarantees. Below
+:class:`Integrator`, the low-level entry point of the engine is :func:`run_core` (with
+:func:`kernel_args` and :func:`terminal_counts` preparing its arguments; the layout of its
+arrays is :mod:`walkerlab.hybrid.engine.layout`).
 """
 
 from __future__ import annotations
@@ -14,8 +17,8 @@ import numpy as np
 
 from ..errors import (EventError, IntegrationError, MaxStepsError, ModelError,
                       NonFiniteStateError, StepSizeError, ZenoError)
-from . import core
 from . import kernels as K
+from .engine import integrate_core, layout
 from .kernel_addresses import addresses_of, integrate_core_by_address
 from .system import HybridSystem
 from .tableaus import tableau
@@ -24,22 +27,25 @@ from .trajectory import EventLog, Trajectory
 __all__ = ["Integrator", "integrate"]
 
 _EPS = float(np.finfo(float).eps)
-_STATUS_NAMES = {core.STATUS_END: "end", core.STATUS_TERMINAL: "terminal",
-                 core.STATUS_MAX_STEPS: "max_steps", core.STATUS_STEP_TOO_SMALL: "step_too_small",
-                 core.STATUS_ZENO: "zeno", core.STATUS_MAX_EVENTS: "max_events",
-                 core.STATUS_NONFINITE: "nonfinite"}
+def kernel_args(system: HybridSystem):
+    """The model's kernels as :func:`run_core` takes them.
 
-
-def _kernel_args(system: HybridSystem):
-    """The kernels in ``integrate_core``'s order (absent ones replaced by the placeholders)
-    and the capability flags saying which ones the model provides."""
-    caps = np.zeros(core.N_CAPS, dtype=np.int64)
-    caps[core.C_JAC] = system.jac is not None
-    caps[core.C_RHS_P] = system.rhs_p is not None
-    caps[core.C_EGRAD] = system.event_grad is not None
-    caps[core.C_EGRAD_P] = system.event_grad_p is not None
-    caps[core.C_RJAC] = system.reset_jac is not None
-    caps[core.C_RJAC_P] = system.reset_jac_p is not None
+    Returns
+    -------
+    kernels : tuple
+        The nine kernels in ``integrate_core``'s order (absent ones replaced by the
+        placeholders of :mod:`walkerlab.hybrid.kernels`).
+    caps : ndarray of int64
+        The capability flags saying which derivative kernels the model provides (indices
+        ``C_*`` of :mod:`walkerlab.hybrid.engine.layout`).
+    """
+    caps = np.zeros(layout.N_CAPS, dtype=np.int64)
+    caps[layout.C_JAC] = system.jac is not None
+    caps[layout.C_RHS_P] = system.rhs_p is not None
+    caps[layout.C_EGRAD] = system.event_grad is not None
+    caps[layout.C_EGRAD_P] = system.event_grad_p is not None
+    caps[layout.C_RJAC] = system.reset_jac is not None
+    caps[layout.C_RJAC_P] = system.reset_jac_p is not None
     kernels = (system.rhs, system.jac or K.MISSING_JAC, system.rhs_p or K.MISSING_JAC,
                system.events_kernel, system.event_grad or K.MISSING_EVENT_GRAD,
                system.event_grad_p or K.MISSING_EVENT_GRAD, system.reset,
@@ -57,8 +63,9 @@ def _core_entry():
     return integrate_core_by_address.overloads[signature].entry_point, arrays
 
 
-def _run_core(system: HybridSystem, kernels, *args):
-    """``integrate_core(*kernels, *args)``, calling machine code directly.
+def run_core(system: HybridSystem, kernels, *args):
+    """``integrate_core(*kernels, *args)`` (:func:`walkerlab.hybrid.engine.loop.
+    integrate_core`, its arguments and results), calling machine code directly.
 
     numba's dispatch of a call works out the numba types of all 29 arguments, and converts
     each of the nine kernels to a function value, in Python, every time. Instead the
@@ -70,11 +77,19 @@ def _run_core(system: HybridSystem, kernels, *args):
     for value, expected in zip(args, arrays):
         if not (isinstance(value, np.ndarray) and value.dtype == expected[0]
                 and value.ndim == expected[1] and value.flags.c_contiguous):
-            return core.integrate_core(*kernels, *args)
+            return integrate_core(*kernels, *args)
     return entry(addresses_of(system, kernels), *args)
 
 
-def _terminal_counts(system, terminal) -> np.ndarray:
+def terminal_counts(system: HybridSystem, terminal) -> np.ndarray:
+    """The terminal count of each event (int64, 0: not terminal) from ``terminal`` as
+    :func:`integrate` takes it (a name, names, or a mapping of names to counts).
+
+    Raises
+    ------
+    ModelError
+        An unknown event name, or a count below 1.
+    """
     counts = np.zeros(system.m, dtype=np.int64)
     if terminal is None:
         return counts
@@ -139,26 +154,26 @@ class Integrator:
             T0 = np.zeros((n, 0))
         self._k_state = T0.shape[1]
         self._S0 = np.ascontiguousarray(np.hstack([T0, np.zeros((n, self._sp_idx.size))]))
-        fopts = np.zeros(core.N_FOPTS)
-        fopts[core.F_RTOL] = o["rtol"]
-        fopts[core.F_ATOL] = o["atol"]
-        fopts[core.F_H0] = o["first_step"] if o["first_step"] else 0.0
-        fopts[core.F_HMAX] = o["max_step"]
-        fopts[core.F_EVENT_TOL] = o["event_tol"]
-        fopts[core.F_SIMUL_TOL] = o["simultaneous_tol"]
-        fopts[core.F_ZENO_DT] = o["zeno_dt"]
+        fopts = np.zeros(layout.N_FOPTS)
+        fopts[layout.F_RTOL] = o["rtol"]
+        fopts[layout.F_ATOL] = o["atol"]
+        fopts[layout.F_H0] = o["first_step"] if o["first_step"] else 0.0
+        fopts[layout.F_HMAX] = o["max_step"]
+        fopts[layout.F_EVENT_TOL] = o["event_tol"]
+        fopts[layout.F_SIMUL_TOL] = o["simultaneous_tol"]
+        fopts[layout.F_ZENO_DT] = o["zeno_dt"]
         self._fopts = fopts
-        iopts = np.zeros(core.N_IOPTS, dtype=np.int64)
-        iopts[core.I_MAX_STEPS] = o["max_steps"]
-        iopts[core.I_MAX_EVENTS] = o["max_events"]
-        iopts[core.I_ZENO_COUNT] = o["zeno_count"]
-        iopts[core.I_SAMPLES] = o["samples"]
-        iopts[core.I_KSTATE] = self._k_state
-        iopts[core.I_SAVE_STEPS] = bool(o["save_steps"])
-        iopts[core.I_EXTREMA] = bool(o["detect_extrema"])
+        iopts = np.zeros(layout.N_IOPTS, dtype=np.int64)
+        iopts[layout.I_MAX_STEPS] = o["max_steps"]
+        iopts[layout.I_MAX_EVENTS] = o["max_events"]
+        iopts[layout.I_ZENO_COUNT] = o["zeno_count"]
+        iopts[layout.I_SAMPLES] = o["samples"]
+        iopts[layout.I_KSTATE] = self._k_state
+        iopts[layout.I_SAVE_STEPS] = bool(o["save_steps"])
+        iopts[layout.I_EXTREMA] = bool(o["detect_extrema"])
         self._iopts = iopts
-        self._terminal = _terminal_counts(system, o["terminal"])
-        self._kernels, self._caps = _kernel_args(system)
+        self._terminal = terminal_counts(system, o["terminal"])
+        self._kernels, self._caps = kernel_args(system)
         self._fixed = (self._tab.A, self._tab.B, self._tab.C, self._tab.E, self._tab.E3,
                        self._tab.dense, self._tab.int_params())
         self._directions = system.directions
@@ -198,9 +213,9 @@ class Integrator:
         if time_tol is None:
             time_tol = 4.0 * _EPS * max(1.0, abs(t0), abs(t_end))
         fopts = self._fopts.copy()
-        fopts[core.F_TIME_TOL] = time_tol
-        fopts[core.F_T0] = t0
-        fopts[core.F_TEND] = t_end
+        fopts[layout.F_TIME_TOL] = time_tol
+        fopts[layout.F_T0] = t0
+        fopts[layout.F_TEND] = t_end
         m = system.m
         blank_until = self._no_blank
         if blank:
@@ -211,7 +226,7 @@ class Integrator:
             armed0 = self._default_arming
         else:
             armed0 = _arming_codes(armed, self._directions)
-        out = _run_core(system, self._kernels, self._caps, *self._fixed, x0v, s0v, pv,
+        out = run_core(system, self._kernels, self._caps, *self._fixed, x0v, s0v, pv,
                         self._S0, fopts, self._iopts, self._directions,
                         self._terminal, self._sp_idx, te, blank_until, armed0)
         return self._trajectory(out, t0, x0v, s0v, pv, te)
@@ -235,7 +250,7 @@ class Integrator:
                                                          clear_t.tolist()))}
         counters = info.tolist()
         traj = Trajectory.from_fields(
-            system=system, status=_STATUS_NAMES[int(status)], t0=t0, t=float(t), x0=x0v, x=x,
+            system=system, status=layout.STATUS_NAMES[int(status)], t0=t0, t=float(t), x0=x0v, x=x,
             s0=s0v, s=s, p=pv,
             events=EventLog.from_arrays(names, ev_t, ev_i, ev_xb, ev_xa, ev_sb, ev_sa,
                                         ev_tr),
@@ -250,14 +265,14 @@ class Integrator:
             sensitivity_params=self._sens_names,
             occurrences=dict(zip(names, occ.tolist())),
             closest_approach=closest, armed=armed_end,
-            stats=dict(steps=counters[core.N_STEPS], accepted=counters[core.N_ACCEPTED],
-                       rejected=counters[core.N_REJECTED], rhs_evaluations=counters[core.N_RHS],
-                       events=counters[core.N_EVENTS]))
+            stats=dict(steps=counters[layout.N_STEPS], accepted=counters[layout.N_ACCEPTED],
+                       rejected=counters[layout.N_REJECTED], rhs_evaluations=counters[layout.N_RHS],
+                       events=counters[layout.N_EVENTS]))
         if status >= 0 or not o["raise_on_failure"]:
             return traj
         where = f"model {system.name!r} at t = {t:.17g}"
-        if status == core.STATUS_ZENO:
-            ev = names[int(info[core.N_ERR_EVENT])]
+        if status == layout.STATUS_ZENO:
+            ev = names[int(info[layout.N_ERR_EVENT])]
             raise ZenoError(f"{where}: event {ev!r} chatters (a Zeno sequence): its bounces "
                             f"fell below event_tol={o['event_tol']:g} or {o['zeno_count']} "
                             f"consecutive event instants came less than {o['zeno_dt']:g} "
@@ -266,17 +281,17 @@ class Integrator:
                             "Otherwise add a rule that ends the sequence (e.g. a resting "
                             "contact below an impact speed), lower event_tol, or raise "
                             "zeno_count.", traj)
-        if status == core.STATUS_STEP_TOO_SMALL:
+        if status == layout.STATUS_STEP_TOO_SMALL:
             raise StepSizeError(f"{where}: the step size fell below the time resolution; the "
                                 "vector field is singular or extremely stiff there, or rtol/atol "
                                 "are unattainable.", traj)
-        if status == core.STATUS_MAX_STEPS:
+        if status == layout.STATUS_MAX_STEPS:
             raise MaxStepsError(f"{where}: more than max_steps={o['max_steps']} steps; raise "
                                 "max_steps or shorten t_span.", traj)
-        if status == core.STATUS_MAX_EVENTS:
+        if status == layout.STATUS_MAX_EVENTS:
             raise EventError(f"{where}: more than max_events={o['max_events']} events; raise "
                              "max_events or shorten t_span.", traj)
-        if status == core.STATUS_NONFINITE:
+        if status == layout.STATUS_NONFINITE:
             raise NonFiniteStateError(f"{where}: the state became NaN or infinite; check the "
                                       "vector field near this state (traj.x).", traj)
         raise IntegrationError(f"{where}: integration failed with status {status}", traj)
@@ -331,7 +346,7 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         than this (a contact's liftoff guard at its touchdown) is exempt: it arms on that
         side by any amount, so that a contact shallower than ``event_tol`` still ends
         (except within ``event_tol`` of zero right after that reset while it moves deeper: see
-        :mod:`walkerlab.hybrid.core`).
+        :mod:`walkerlab.hybrid.engine`).
     time_tol : float, optional
         Accuracy of event times (default ``4 ε max(1, |t|)``).
     simultaneous_tol : float
@@ -364,7 +379,7 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, method: str 
         armed, ``False``/0 disarmed, 2 pending (arms as soon as the event is on the side it
         crosses from by any amount, at once if it starts there, unless it starts within
         ``event_tol`` of zero moving deeper; only for an event with a direction; see
-        :mod:`walkerlab.hybrid.core`). Bools or integers, not floats. To
+        :mod:`walkerlab.hybrid.engine`). Bools or integers, not floats. To
         continue a run exactly, pass the previous trajectory's ``armed`` (a state reached
         just before an event is otherwise indistinguishable from one just after its reset).
     raise_on_failure : bool
@@ -403,7 +418,7 @@ def _arming_codes(armed, directions: np.ndarray) -> np.ndarray:
     A wrong length, a non-integer entry, an unknown code or code 2 (pending) for an event
     without a direction is a ModelError.
     """
-    known = (core.ARM_DISARMED, core.ARM_ARMED, core.ARM_PENDING)
+    known = (layout.ARM_DISARMED, layout.ARM_ARMED, layout.ARM_PENDING)
     a = np.asarray(armed)
     if a.size and a.dtype != bool and not np.issubdtype(a.dtype, np.integer):
         raise ModelError(f"armed holds bools or the integer arming codes {known} (disarmed, "
@@ -415,7 +430,7 @@ def _arming_codes(armed, directions: np.ndarray) -> np.ndarray:
     if not np.all(np.isin(codes, known)):
         raise ModelError(f"armed holds bools or the arming codes {known} (disarmed, armed, "
                          f"pending), got {a.ravel().tolist()}")
-    undirected = np.flatnonzero((codes == core.ARM_PENDING) & (directions == 0))
+    undirected = np.flatnonzero((codes == layout.ARM_PENDING) & (directions == 0))
     if undirected.size:
         raise ModelError(f"armed: events {undirected.tolist()} have no crossing direction, so "
                          "they cannot be pending (code 2); give 0 or 1")

@@ -6,9 +6,10 @@ its two entry addresses, about half the fixed cost of an ``integrate`` call. Tho
 never change once a kernel is compiled, so they are worked out once per model
 (:func:`addresses_of`), and :func:`integrate_core_by_address` (compiled once, cached) takes
 them as one ``int64`` array, rebuilds the function values in machine code and calls
-:func:`walkerlab.hybrid.core.integrate_core` with them — through its address as well, so this
-module's compiled code is a small trampoline that does not contain a second copy of the
-integrator: the same machine code on the same arguments, so the results are bit-identical.
+:func:`walkerlab.hybrid.engine.loop.integrate_core` with them — through its address as
+well, so this module's compiled code is a small trampoline that does not contain a second
+copy of the integrator: the same machine code on the same arguments, so the results are
+bit-identical.
 
 Caveat: an address is only valid while its kernel lives. :class:`KernelAddresses` therefore
 holds the kernels it was made from, and :func:`addresses_of` keeps one per model, for as long
@@ -26,12 +27,12 @@ from numba.core import cgutils
 from numba.experimental.function_type import _get_jit_address, _get_wrapper_address
 from numba.extending import intrinsic
 
-from . import core
+from .engine import integrate_core
 
 __all__ = ["KERNEL_TYPES", "KernelAddresses", "addresses_of", "integrate_core_by_address"]
 
 #: the numba function types of ``integrate_core``'s nine kernel arguments, in order
-KERNEL_TYPES = tuple(core.integrate_core.nopython_signatures[0].args[:9])
+KERNEL_TYPES = tuple(integrate_core.nopython_signatures[0].args[:9])
 _K0, _K1, _K2, _K3, _K4, _K5, _K6, _K7, _K8 = KERNEL_TYPES
 
 
@@ -53,7 +54,7 @@ def _function_value(typingctx, function_type, c_addr, py_addr, jit_addr):
     return sig, codegen
 
 
-_CORE_SIGNATURE = core.integrate_core.nopython_signatures[0]
+_CORE_SIGNATURE = integrate_core.nopython_signatures[0]
 #: ``integrate_core``'s own type as a first-class function: it is called through its address
 #: too, so that this module's machine code does not include (and load) a second copy of it
 _CORE_TYPE = types.FunctionType(_CORE_SIGNATURE)
@@ -84,7 +85,7 @@ def integrate_core_by_address(ad, caps, A, B, C, E, E3, D, ip, x0, s0, p, S0, fo
 def _core_addresses() -> tuple:
     """``integrate_core``'s row of the address array: no C wrapper (it is only called
     through its numba entry), the dispatcher, the entry of its one compiled signature."""
-    return (0, id(core.integrate_core), _get_jit_address(core.integrate_core, _CORE_SIGNATURE))
+    return (0, id(integrate_core), _get_jit_address(integrate_core, _CORE_SIGNATURE))
 
 
 class KernelAddresses:

@@ -1,0 +1,35 @@
+"""The integrator's numeric conventions: status codes, arming codes, and the index layout
+of its option, capability and counter arrays (pure constants, no compiled code)."""
+
+# status codes returned by the integrator
+STATUS_END = 0
+STATUS_TERMINAL = 1
+STATUS_MAX_STEPS = -1
+STATUS_STEP_TOO_SMALL = -2
+STATUS_ZENO = -3
+STATUS_MAX_EVENTS = -4
+STATUS_NONFINITE = -5
+
+#: the name of each status code (``Trajectory.status``)
+STATUS_NAMES = {STATUS_END: "end", STATUS_TERMINAL: "terminal", STATUS_MAX_STEPS: "max_steps",
+                STATUS_STEP_TOO_SMALL: "step_too_small", STATUS_ZENO: "zeno",
+                STATUS_MAX_EVENTS: "max_events", STATUS_NONFINITE: "nonfinite"}
+
+# arming states of an event (``armed0`` and the returned arming)
+ARM_DISARMED = 0
+ARM_ARMED = 1
+ARM_PENDING = 2
+
+# layout of the float options
+F_RTOL, F_ATOL, F_H0, F_HMAX, F_EVENT_TOL, F_TIME_TOL, F_SIMUL_TOL, F_ZENO_DT, F_T0, F_TEND = range(10)
+N_FOPTS = 10
+# layout of the integer options
+(I_MAX_STEPS, I_MAX_EVENTS, I_ZENO_COUNT, I_SAMPLES, I_KSTATE, I_SAVE_STEPS,
+ I_EXTREMA) = range(7)
+N_IOPTS = 7
+# capabilities: which derivative kernels the model provides
+C_JAC, C_RHS_P, C_EGRAD, C_EGRAD_P, C_RJAC, C_RJAC_P = range(6)
+N_CAPS = 6
+# counters returned in `info`
+(N_STEPS, N_ACCEPTED, N_REJECTED, N_RHS, N_EVENTS, N_ERR_EVENT) = range(6)
+N_INFO = 6
