@@ -13,6 +13,9 @@ signature, see :mod:`walkerlab.hybrid.kernels`) and cached on disk; its modules:
   derivatives;
 * :mod:`~.guards` the arming rules and the event scan of a step; :mod:`~.jumps` the
   resets of an event instant;
+* :mod:`~.cache_guard` keeps numba's on-disk cache of the engine consistent: numba keys
+  a function's cached machine code on its own file only (numba issue #1833), so a change
+  to any of the engine's sources drops the engine's cached code.
 
 Algorithm
 ---------
@@ -65,7 +68,19 @@ Algorithm
   but which crosses its guard again before it could arm (bounces below ``event_tol``).
 """
 
-from . import layout
-from .loop import integrate_core
+import warnings
+
+from numba.core.errors import NumbaExperimentalFeatureWarning
+
+from . import cache_guard, layout
+
+cache_guard.drop_stale_cache()          # before loop.py compiles integrate_core
+
+with warnings.catch_warnings():
+    # typing the Model namedtuple of kernels, numba tries to unify its function types and
+    # warns that first-class functions (which the engine has always used) are experimental
+    warnings.filterwarnings("ignore", "First-class function type",
+                            NumbaExperimentalFeatureWarning)
+    from .loop import integrate_core
 
 __all__ = ["integrate_core", "layout"]
