@@ -138,7 +138,7 @@ def arm_at_start(events, p, directions, armed0, event_tol, ws):
 
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline='always')
 def arm_after_instant(rhs, events, p, directions, event_tol, ws):
     """The arming of the events after the resets of an event instant (applied ones in
     ``ws.applied``, the event values before the resets in ``ws.hbefore``): into
@@ -192,7 +192,7 @@ def arm_after_instant(rhs, events, p, directions, event_tol, ws):
             leaving[i] = directions[i] * (h_ahead[i] - h_behind[i]) < 0.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline='always')
 def _sample_events(events, kind, p, m, ns, extrema, event_tol, ws):
     """The event functions at the ends of the step's ``ns`` sub-intervals into ``ws.hs``
     (row 0, the step's start, already there), and their time derivatives into ``ws.hd``
@@ -242,7 +242,7 @@ def _sample_events(events, kind, p, m, ns, extrema, event_tol, ws):
     return need_hd
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline='always')
 def _simultaneous(cand_flag, cand_theta, window):
     """The events that fire together: those found within ``window`` (a step fraction) of
     the earliest root keep their flag in ``cand_flag``; returns the latest of their step
@@ -263,7 +263,7 @@ def _simultaneous(cand_flag, cand_theta, window):
     return theta_g
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline='always')
 def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, ws):
     """Scan the accepted step from ``t`` to ``t + h`` (dense-output coefficients in
     ``ws.Dc``, from ``ws.Y``) for event roots.

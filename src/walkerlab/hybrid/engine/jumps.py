@@ -92,7 +92,7 @@ def apply_event(model, i, Y, s, p, n, m, kt, nsp, sp_idx, sens):
     return trans
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline='always')
 def apply_events(model, p, sp_idx, directions, terminal, event_tol, save_steps, t, ws, log, ne,
                  steps, nst):
     """Apply the events found at the instant ``t`` (``ws.cand_flag``; the state ``ws.Y``,

@@ -1,6 +1,11 @@
 """The integrator's loop, :func:`integrate_core`: step, scan the step for events, apply the
 events of an instant, and the bookkeeping between them (counters, limits, outputs). The
-algorithm is described in :mod:`walkerlab.hybrid.engine`."""
+algorithm is described in :mod:`walkerlab.hybrid.engine`.
+
+The parts called once per step or event instant (:func:`~.guards.scan_step`,
+:func:`~.jumps.apply_events` and theirs) are inlined by numba (``inline='always'``), so that
+``integrate_core`` compiles to one function as it did in one file: called, with the work
+arrays as arguments, they made an event-heavy run (a bouncing ball) about 30 % slower."""
 
 import numpy as np
 import numba as nb
