@@ -1,6 +1,6 @@
 /* A plain C reference of walkerlab's integrator: Dormand–Prince 5(4) with events and resets.
  *
- * The same algorithm as walkerlab.hybrid.core.integrate_core, restricted to what the
+ * The same algorithm as walkerlab.hybrid.engine.loop.integrate_core, restricted to what the
  * benchmarks use (method dp5, no sensitivities, no t_eval, no step record, no blanking, no
  * initial arming: events arm by the event_tol rule):
  *
@@ -16,7 +16,7 @@
  *    simultaneous_tol of it are applied at that instant, in ascending event index;
  *  - arming, bounce (Zeno) detection and closest approach as in walkerlab.
  *
- * Option and counter layouts are walkerlab.hybrid.core's F_*, I_* and N_* constants.
+ * Option and counter layouts are walkerlab.hybrid.engine.layout's F_*, I_* and N_* constants.
  */
 #include <math.h>
 #include <stdlib.h>
