@@ -11,6 +11,13 @@ from walkerbook.cache import cache_path, cached
 from walkerlab.io import stored_complex, to_jsonable
 
 
+
+@pytest.fixture(autouse=True)
+def _computing_allowed(monkeypatch):
+    """These tests compute small results on purpose (a run with WALKERLAB_STORED_ONLY=1, as
+    the book's, must not make them fail)."""
+    monkeypatch.delenv("WALKERLAB_STORED_ONLY", raising=False)
+
 def test_cached_computes_once_and_keys_on_inputs(tmp_path, monkeypatch):
     monkeypatch.delenv("WALKERLAB_RECOMPUTE", raising=False)
     calls = []
@@ -67,7 +74,7 @@ def test_multipliers_are_complex_even_when_all_are_real():
 
 
 def test_stored_only_refuses_to_compute_a_missing_result(tmp_path, monkeypatch):
-    monkeypatch.setenv("WALKERLAB_STORED_ONLY", "1")
+    monkeypatch.setenv("WALKERLAB_STORED_ONLY", "1")      # (the fixture above unset it)
     with pytest.raises(WalkerlabError, match="is not stored for the current code"):
         cached("demo", {"a": 1}, lambda: {"x": 1}, folder=tmp_path)
     monkeypatch.delenv("WALKERLAB_STORED_ONLY")
