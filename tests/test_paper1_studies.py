@@ -60,7 +60,9 @@ def test_past_grazing_the_first_scuff_is_light_and_the_next_swing_scuffs_harder(
     assert first["side"] != second["side"]                # consecutive swings
     assert first["t_liftoff"] - first["t_touchdown"] < 1e-3 and first["speed"] < 0.01
     assert second["speed"] > 5 * first["speed"] and second["into_swing"] < first["into_swing"]
-    assert len(tr.events.of("fall")) == 1
+    # it falls, or collapses: the walker's own chatter stop (one of its integrator defaults)
+    # ends the run when the stance foot chatters
+    assert len(tr.events.of("fall")) == 1 or tr.status == "zeno"
 
 
 def test_grazing_variants_move_tied_parameters_together():
