@@ -57,3 +57,13 @@ def test_no_control_characters_in_cells(path):
     bad = [(i, repr(ch)) for i, c in enumerate(nb.cells) for ch in set(c.source)
            if ord(ch) < 32 and ch not in "\n\t"]
     assert not bad, f"{path.name}: control characters in cells {bad}"
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_a_chapter_computes_no_verdict_in_a_cell(stem):
+    """Claims are judged by the chapter module's verdict functions (walkerbook.chapters);
+    a chapter only records them (``record.record``) or says a claim is not attempted."""
+    nb = nbformat.read(REPO / "notebooks" / f"{stem}.ipynb", as_version=4)
+    code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
+    assert "record.check(" not in code and "checks={" not in code
+    assert "record.record(" in code
