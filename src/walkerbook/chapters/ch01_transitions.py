@@ -25,7 +25,7 @@ __all__ = ["C_HIP", "I_TORSO", "MARGIN", "torso_multiplier", "branch_record", "s
            "most_negative", "ns_angle", "genuine",
            "SlopeDiagram", "slope_diagram", "PeriodDoubling", "period_doubling",
            "KneeScan", "knee_scan", "FoldAgainstKnee", "fold_against_knee", "SoftKneeGrazing",
-           "soft_knee_grazing", "grazing_variants", "CorrectionOrder", "correction_order",
+           "soft_knee_grazing", "grazing_variants", "GrazingCorrection", "grazing_correction",
            "scuffs_escalate", "SymmetryBreaking", "symmetry_breaking", "FootWidth",
            "foot_width", "NeimarkSacker3D", "neimark_sacker_3d", "Quasiperiodic",
            "quasiperiodic", "LimpingNeimarkSacker", "limping_neimark_sacker", "cost_seconds",
@@ -305,7 +305,7 @@ def grazing_variants(results: dict) -> tuple:
 
 
 @dataclass(frozen=True)
-class CorrectionOrder:
+class GrazingCorrection:
     """The live :func:`walkerbook.studies.ch01_transitions.grazing_correction`: the stride
     map's correction past the first scuff."""
 
@@ -334,8 +334,10 @@ class CorrectionOrder:
         return np.array([r["next_speed"] / r["next_speed_smooth"] for r in self.rest])
 
 
-def correction_order(gc: dict) -> CorrectionOrder:
-    return CorrectionOrder(gc)
+def grazing_correction(gc: dict) -> GrazingCorrection:
+    """The typed view of a :func:`walkerbook.studies.ch01_transitions.grazing_correction`
+    result."""
+    return GrazingCorrection(gc)
 
 
 def _grows(found: list) -> bool:
@@ -801,7 +803,7 @@ def grazing_chaos_verdict(results: dict, *, min_clearance: float, grazing_cleara
     sg = soft_knee_grazing(results)
     gv_rows = results["paper1-grazing-variants"]["rows"]
     graze_rows, walking = grazing_variants(results)
-    co = correction_order(correction)
+    co = grazing_correction(correction)
     harder, growth = scuffs_escalate(scuff_runs)
     gait0 = abs(sg.gait_modes[0])
     past_strides = [run["strides"] for run in sg.past]
