@@ -71,7 +71,7 @@ GCC_FLAGS = ("-O2", "-shared", "-fPIC")
 GARCIA_TOL = dict(rtol=1e-10, atol=1e-12)        # bench_integrator.py
 WALKER_TOL = dict(rtol=1e-8, atol=1e-10)         # bench_walker.py
 #: walkerlab's defaults of the options the C reference takes, read from integrate() itself
-WL_DEFAULTS = {k: v.default for k, v in inspect.signature(wl.integrate).parameters.items()}
+WL_DEFAULTS = wl.IntegratorOptions().as_dict()        # walkerlab's defaults, by name
 #: the extra counter of the C reference: event-function evaluations
 N_EVENT_EVALS = layout.N_ERR_EVENT + 1
 #: the target of issue 11: walkerlab within this factor of the C reference
