@@ -2,7 +2,7 @@
 """Compare the stored study results of the current code with those of a git revision, study by
 study: identical, or where they differ (largest absolute difference of matching numbers, and
 the fields whose structure or text differs). The bookkeeping fields (_inputs, _seconds,
-_cpu_seconds) are not compared.
+_cpu_seconds, and the wall_time of a stored branch) are not compared.
 
     .venv/bin/python scripts/compare_studies.py main        # this checkout against main
 """
@@ -16,7 +16,7 @@ import sys
 
 from walkerbook.studies import MODULES, stored_paths
 
-SKIP = {"_inputs", "_seconds", "_cpu_seconds", "_from_cache"}
+SKIP = {"_inputs", "_seconds", "_cpu_seconds", "_from_cache", "wall_time"}
 
 
 def _differences(a, b, where=""):
