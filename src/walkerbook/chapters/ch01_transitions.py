@@ -436,7 +436,7 @@ def symmetry_breaking(results: dict) -> SymmetryBreaking:
 
 # --- from 2D to 3D -----------------------------------------------------------------------------
 
-#: |mu| > 1 + MARGIN counts as unstable (finite-difference Jacobians: ~1e-6)
+#: ``|mu|`` > 1 + MARGIN counts as unstable (finite-difference Jacobians: ~1e-6)
 MARGIN = 1e-3
 
 
@@ -468,7 +468,7 @@ class FootWidth:
 
     @property
     def outside(self) -> list:
-        """(width, largest |extra multiplier|) where it exceeds 1 + MARGIN."""
+        """(width, largest ``|extra multiplier|``) where it exceeds 1 + MARGIN."""
         return [(float(w), float(np.max(np.abs(e)))) for w, e in zip(self.widths, self.extra)
                 if np.max(np.abs(e)) > 1 + MARGIN]
 
@@ -542,12 +542,12 @@ class Quasiperiodic:
 
     @property
     def radii(self) -> list:
-        """Mean |a| over each run's last third."""
+        """Mean ``|a|`` over each run's last third."""
         return [float(np.mean(np.abs(t))) for t in self.tails] if self.found else [np.nan, np.nan]
 
     @property
     def windows(self) -> list:
-        """Mean |a| over eight successive windows of each run."""
+        """Mean ``|a|`` over eight successive windows of each run."""
         return [np.array([np.abs(w).mean() for w in np.array_split(a, 8)]) for a in self.amplitudes]
 
     @property
@@ -634,13 +634,13 @@ class LimpingNeimarkSacker:
 
     @property
     def pair_stable(self) -> float:
-        """|complex pair| of the stable side's gait."""
+        """``|complex pair|`` of the stable side's gait."""
         mu = stored_complex(self.stored["sides"]["stable"]["multipliers"])
         return float(np.abs(mu[np.abs(mu.imag) > 1e-6]).max())
 
     @property
     def predicted_radius(self) -> float:
-        """Leading-order radius sqrt((1 - |lambda|) / Re d) of the unstable curve around the
+        """Leading-order radius sqrt((1 - ``|lambda|``) / Re d) of the unstable curve around the
         stable gait (d at its smallest step), NaN if Re d <= 0."""
         d = complex(*self.stored["coefficients"]["stable"][-1]["d"])
         return float(np.sqrt((1 - self.pair_stable) / d.real)) if d.real > 0 else float("nan")
@@ -682,7 +682,7 @@ class LimpingNeimarkSacker:
 
     @property
     def bracket(self) -> tuple:
-        """|a| of the largest decaying and the smallest growing start on the stable side."""
+        """``|a|`` of the largest decaying and the smallest growing start on the stable side."""
         start = {r["kick"]: abs(stored_complex(r["amplitude"])[0]) for r in self.runs("stable")}
         return max(start[k] for k in self.decaying), min(start[k] for k in self.growing)
 

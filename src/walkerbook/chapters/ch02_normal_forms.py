@@ -456,7 +456,7 @@ def accuracy_verdict(accuracy: Accuracy, *, max_residual: float,
     max_residual : float
         Largest fixed-point residual of the straight gait over the widths (rad, m, ...).
     live_difference : float
-        |heading after one half step recomputed now − stored| (rad).
+        ``|heading after one half step recomputed now − stored|`` (rad).
     """
     a = accuracy
     criteria = (

@@ -157,14 +157,16 @@ class Natural:
     max_iter : int
         Newton iterations per solve.
 
-    Caveat: no step control and no bifurcation detection: a step across a fold fails (a
-    :class:`~walkerlab.errors.ConvergenceError`), and the Newton solve may land on another
-    branch when the values are far apart.
-
     Raises
     ------
     ModelError
         If ``values`` is empty or ``max_iter`` is not a positive integer.
+
+    Notes
+    -----
+    No step control and no bifurcation detection: a step across a fold fails (a
+    :class:`~walkerlab.errors.ConvergenceError`), and the Newton solve may land on another
+    branch when the values are far apart.
     """
 
     values: tuple
@@ -208,14 +210,16 @@ class ContinuationSettings:
         Print a line at most every 5 s (``True``), every point (``"all"``), or pass lines
         to a callable.
 
-    :class:`Natural` steps use only ``tol``, ``method`` and ``progress``: they visit the
-    values they are given, detect nothing and have no bounds.
-
     Raises
     ------
     ModelError
         For bounds that are not increasing, a non-positive ``max_points`` or ``tol``, an
         unknown or repeated test in ``detect``, or an unknown ``method``.
+
+    Notes
+    -----
+    :class:`Natural` steps use only ``tol``, ``method`` and ``progress``: they visit the
+    values they are given, detect nothing and have no bounds.
     """
 
     bounds: tuple = (-np.inf, np.inf)

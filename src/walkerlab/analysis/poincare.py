@@ -70,8 +70,8 @@ class PoincareMap(Map):
         start slightly off the section (Newton iterates, finite differences) does not count
         as an immediate return; it must be shorter than any genuine return.
     integrator : mapping or IntegratorOptions, optional
-        Integrator options (``rtol``, ``atol``, ``method``, ...: :class:`~walkerlab.hybrid.
-        options.IntegratorOptions`); a mapping applies on top of the model's own
+        Integrator options (``rtol``, ``atol``, ``method``, ...: see
+        :class:`~walkerlab.hybrid.options.IntegratorOptions`); a mapping applies on top of the model's own
         ``integrator_defaults``. The map sets ``terminal``, ``stm`` and
         ``param_sensitivity`` itself.
     """
