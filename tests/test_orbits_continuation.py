@@ -279,3 +279,69 @@ def test_step_across_tells_a_jump_from_a_corner():
     c = wl.step_across(corner, [0.0, 0.0], "mu", 0.0, step)
     assert c.coordinate == 0 and c.jump_ratio < 1.01
     assert abs(c.rate_below - 1) < 1e-9 and abs(c.rate_above - 4) < 1e-9
+
+
+def test_quasi_newton_corrector_finds_full_newtons_branch_with_few_jacobians(garcia_orbit):
+    """The default corrector (Broyden-updated chord) lands on the same branch points and
+    bifurcations as full Newton, with one full Jacobian per point (plus the located
+    bifurcation's trial points) instead of one per iteration."""
+    pmap = wl.PoincareMap(wl.models.simplest_walker(), "heelstrike")
+    settings = wl.ContinuationSettings(bounds=(0.0, 0.0175), max_points=25, progress=False)
+    quasi = wl.continuation(pmap, garcia_orbit, "gamma",
+                            wl.PseudoArclength(ds=2e-3, ds_max=5e-3), settings)
+    newton = wl.continuation(pmap, garcia_orbit, "gamma",
+                             wl.PseudoArclength(ds=2e-3, ds_max=5e-3, chord=False), settings)
+    f_q, f_n = quasi.of_kind("flip"), newton.of_kind("flip")
+    assert len(f_q) == len(f_n) == 1
+    assert abs(f_q[0].parameter - f_n[0].parameter) < 1e-9
+    ev_q, ev_n = quasi.evaluations, newton.evaluations
+    assert ev_n["plain"] == 0 and ev_n["full"] > 2 * len(newton)
+    assert ev_q["full"] < 0.6 * ev_n["full"], (ev_q, ev_n)
+    assert quasi.to_record().evaluations == ev_q
+
+
+def test_quasi_newton_corrector_gives_up_after_one_refreshed_jacobian():
+    """A corrector that stalls refreshes its Jacobian once, then fails with a typed error
+    (the step is then halved), instead of running full Newton iterations."""
+    from walkerlab.analysis.continuation import _Problem
+    # G = F(z) - z = 1 + mu sin z has no zero for mu = 0.1: every residual is about 1
+    fmap = _map(lambda z, p: z + 1.0 + p[0] * np.sin(z), 1, {"mu": 0.1})
+    prob = _Problem(fmap, "mu", None, "fd", ())
+    with pytest.raises(wl.ConvergenceError, match="did not converge"):
+        prob.correct(np.array([0.3, 0.1]), np.array([0.0, 1.0]), 1e-12, 8,
+                     np.array([[0.1 * np.cos(0.3), np.sin(0.3)]]))
+    assert prob.full == 1 and prob.plain < 6
+
+
+class _CountingMap(wl.DiscreteMap):
+    """A DiscreteMap that counts its evaluations with and without Jacobians."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.counts = {"plain": 0, "full": 0}
+
+    def evaluate(self, z, p=None, *, jacobian=False, params=(), method="analytic"):
+        self.counts["full" if jacobian or params else "plain"] += 1
+        return super().evaluate(z, p, jacobian=jacobian, params=params, method=method)
+
+
+def test_quasi_newton_orbit_search_matches_newton_with_two_jacobians():
+    """Hénon map (a = 1.2, b = 0.3): both searches find its fixed point to 1e-12 from a rough
+    guess; the quasi-Newton one computes the Jacobian at the start and at the solution (and
+    where a refresh is needed), the classic one at every trial point."""
+    def henon(z, p):
+        return np.array([1.0 - p[0] * z[0] ** 2 + z[1], p[1] * z[0]])
+    a, b = 1.2, 0.3
+    x = (-(1 - b) + np.sqrt((1 - b) ** 2 + 4 * a)) / (2 * a)
+    exact = np.array([x, b * x])
+    found = {}
+    for quasi in (True, False):
+        fmap = _CountingMap(henon, 2, {"a": a, "b": b})
+        orbit = wl.find_periodic_orbit(fmap, exact + [0.05, -0.03], tol=1e-13,
+                                       quasi_newton=quasi)
+        assert np.max(np.abs(orbit.z - exact)) < 1e-12
+        found[quasi] = (orbit, fmap.counts)
+    (oq, cq), (on, cn) = found[True], found[False]
+    assert np.max(np.abs(oq.multipliers - on.multipliers)) < 1e-10
+    assert cn["plain"] == 0 and cn["full"] == on.iterations + 1
+    assert cq["full"] <= 3 < cq["plain"], cq

@@ -48,6 +48,11 @@ __all__ = ["BranchPoint", "Bifurcation", "Branch", "BranchRecord", "NaturalBranc
 
 TESTS = ("fold", "branch_point", "flip", "neimark_sacker")
 
+#: the step grows by 1.5 after a quasi-Newton correction of at most this many iterations
+#: (plain map evaluations) and halves after one of at least ``SHRINK_QUASI_NEWTON``
+GROW_QUASI_NEWTON = 8
+SHRINK_QUASI_NEWTON = 16
+
 
 def _positive(owner: str, name: str, value, finite: bool = True) -> float:
     """``value`` as a float, or a ModelError naming the field if it is not > 0."""
@@ -85,15 +90,20 @@ class PseudoArclength:
         Largest corrector displacement, as a fraction of the step, before the step is halved
         (a larger one usually means the corrector landed on a nearby branch).
     chord : bool
-        Correct with the previous point's Jacobian first (plain map evaluations), computing
-        sensitivities once per point (default); ``False``: full Newton at every iteration.
+        Quasi-Newton corrector (default): start from the previous point's Jacobian and
+        refine it by Broyden's rank-one updates, so that an iteration costs one plain map
+        evaluation; the Jacobian is recomputed in full once if the residual stalls, and once
+        at the new point (its tangent and multipliers). ``False``: full Newton, a Jacobian
+        (a sensitivity integration) at every iteration.
     tangent : array-like, optional
         Initial tangent in the scaled coordinates (branch switching); default the null
         vector of the Jacobian, oriented by ``direction``. Stored as a tuple of floats.
     corrector_max_iter : int
-        Newton iterations of the corrector (full Newton; the chord iterations first get
-        three times as many). The step grows after a point that took at most 2 and shrinks
-        after one that took 5 or more. (Here and not in :class:`ContinuationSettings`:
+        Newton iterations of the full-Newton corrector; the quasi-Newton one gets three
+        times as many (they are cheaper). The step grows by 1.5 after a point whose
+        correction took few iterations (full Newton: at most 2; quasi-Newton: at most
+        ``GROW_QUASI_NEWTON`` = 8) and halves after one that took many (5;
+        ``SHRINK_QUASI_NEWTON`` = 16). (Here and not in :class:`ContinuationSettings`:
         :class:`Natural` has its own Newton solver and limit.)
 
     Raises
@@ -330,23 +340,22 @@ class Bifurcation:
 
 
 class _OrbitArrays:
-    """Arrays over the orbits of a branch (``_orbit_list`` gives them in order)."""
+    """Arrays over the orbits of a branch (its ``orbits``, in order)."""
 
-    def _orbit_list(self) -> list:
-        raise NotImplementedError
+    orbits: list
 
     @property
     def spectral_radius(self) -> np.ndarray:
-        return np.array([o.spectral_radius for o in self._orbit_list()])
+        return np.array([o.spectral_radius for o in self.orbits])
 
     @property
     def stable(self) -> np.ndarray:
-        return np.array([o.stable for o in self._orbit_list()])
+        return np.array([o.stable for o in self.orbits])
 
     @property
     def multipliers(self) -> np.ndarray:
         """Multipliers of every point, shape (points, dim), by decreasing modulus."""
-        return np.array([o.multipliers for o in self._orbit_list()])
+        return np.array([o.multipliers for o in self.orbits])
 
 
 @dataclass
@@ -362,6 +371,11 @@ class Branch(_OrbitArrays):
     stop_reason : str
     wall_time : float
         Seconds spent computing the branch.
+    scale : float
+        The parameter's scale in the arclength (:class:`PseudoArclength`).
+    evaluations : dict
+        Map evaluations spent: ``plain`` (the image only) and ``full`` (with the Jacobians,
+        each costing a sensitivity integration or finite differences).
     """
 
     map: Map
@@ -371,6 +385,7 @@ class Branch(_OrbitArrays):
     stop_reason: str = ""
     wall_time: float = 0.0
     scale: float = 1.0
+    evaluations: dict = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.points)
@@ -383,7 +398,9 @@ class Branch(_OrbitArrays):
     def z(self) -> np.ndarray:
         return np.array([pt.z for pt in self.points])
 
-    def _orbit_list(self) -> list:
+    @property
+    def orbits(self) -> list:
+        """The fixed point of every branch point."""
         return [pt.orbit for pt in self.points]
 
     def of_kind(self, kind: str) -> list:
@@ -402,7 +419,8 @@ class Branch(_OrbitArrays):
             multipliers=[[[m.real, m.imag] for m in pt.orbit.multipliers]
                          for pt in self.points],
             stable=self.stable.tolist(), bifurcations=bifs, stop_reason=self.stop_reason,
-            wall_time=self.wall_time, period=getattr(self.map, "period", 1))
+            wall_time=self.wall_time, period=getattr(self.map, "period", 1),
+            evaluations=dict(self.evaluations))
 
     def summary(self) -> str:
         lam = self.parameter_values
@@ -413,10 +431,14 @@ class Branch(_OrbitArrays):
 
 
 class _Problem:
-    """G(u) = F(z, λ) − z − shift and its Jacobian, for one map and parameter."""
+    """G(u) = F(z, λ) − z − shift and its Jacobian, for one map and parameter; counts the
+    map evaluations it makes (``plain``: the image only; ``full``: with the Jacobians)."""
+
+    #: a quasi-Newton residual that does not fall below this fraction of the last one stalls
+    STALL = 0.8
 
     def __init__(self, fmap: Map, parameter: str, p, method: str, grazing: Sequence[str],
-                 scale: float = 1.0):
+                 scale: float = 1.0, quasi_newton: bool = True):
         self.map = fmap
         self.scale = float(scale)
         self.parameter = parameter
@@ -425,10 +447,14 @@ class _Problem:
         self.method = method
         self.grazing = tuple(grazing)
         self.dim = fmap.dim
+        self.quasi_newton = bool(quasi_newton)
+        self.plain = 0
+        self.full = 0
 
     def evaluate(self, u) -> tuple[MapEvaluation, np.ndarray, np.ndarray]:
         p = self.p.copy()
         p[self.k] = u[-1] * self.scale
+        self.full += 1
         ev = self.map.evaluate(u[:-1], p, jacobian=True, params=(self.parameter,),
                                method=self.method)
         G = ev.image - u[:-1] - self.map.shift
@@ -439,45 +465,79 @@ class _Problem:
         """G(u) without derivatives (one plain map evaluation)."""
         p = self.p.copy()
         p[self.k] = u[-1] * self.scale
+        self.plain += 1
         ev = self.map.evaluate(u[:-1], p)
         return ev.image - u[:-1] - self.map.shift
 
-    def correct(self, u_pred, t, tol, max_iter, J_chord=None):
-        """Solve [G(u); t·(u − u_pred)] = 0 from ``u_pred``; returns (u, ev, J, iterations).
+    def correct(self, u_pred, t, tol, max_iter, J_start=None, max_move=np.inf):
+        """Solve ``[G(u); t·(u − u_pred)] = 0`` from ``u_pred``; returns (u, ev, J,
+        iterations).
 
-        With ``J_chord`` (the Jacobian at a nearby point, e.g. the previous branch point) the
-        iterations first reuse it (the chord method: each costs one plain map evaluation,
-        not a sensitivity integration), and the full Jacobian is computed once at the
-        solution; if the chord iteration stalls, full Newton takes over.
+        Quasi-Newton iterations: the augmented Jacobian starts as ``J_start`` (the Jacobian
+        at a nearby point, e.g. the previous branch point) and is refined by Broyden's
+        rank-one update after every step, so that each iteration costs one plain map
+        evaluation (no sensitivity integration). When the residual stops falling, the
+        Jacobian is computed in full at the current iterate, once; a second stall fails.
+        Without ``J_start`` the iterations start from a full Jacobian at ``u_pred``. The
+        full Jacobian is computed once more at the solution (the tangent and the multipliers
+        need it); ``iterations`` counts the plain evaluations.
+
+        Raises
+        ------
+        ConvergenceError
+            If the residual stalls twice, the iterate leaves the ball of radius ``max_move``
+            around ``u_pred`` (another branch nearby), or ``3 max_iter`` iterations pass.
         """
+        if not self.quasi_newton:
+            return self._newton(u_pred, t, tol, max_iter)
         u = u_pred.copy()
-        if J_chord is not None:
-            A = np.vstack([J_chord, t])
-            prev = np.inf
-            for _ in range(3 * max_iter):
-                G = self.residual(u)
-                gnorm = float(np.max(np.abs(G)))
-                arc = float(t @ (u - u_pred))
-                if gnorm < tol and abs(arc) < tol:
+        if J_start is None:
+            ev, G, J = self.evaluate(u)
+            restarts = 1
+        else:
+            ev, G, J = None, self.residual(u), J_start
+            restarts = 0
+        A = np.vstack([J, t])
+        prev = np.inf
+        for it in range(3 * max_iter + 1):
+            gnorm = float(np.max(np.abs(G)))
+            arc = float(t @ (u - u_pred))
+            if gnorm < tol and abs(arc) < tol:
+                if ev is None:
                     ev, G, J = self.evaluate(u)
-                    if np.max(np.abs(G)) < 10 * tol:
-                        return u, ev, J, 1
+                if np.max(np.abs(G)) < 10 * tol:
+                    return u, ev, J, it
+                raise ConvergenceError(f"corrector: the full evaluation at the solution has "
+                                       f"|G| = {np.max(np.abs(G)):.2e}")
+            if not gnorm < self.STALL * prev:
+                if restarts >= 1:
                     break
-                if not gnorm < 0.7 * prev:
-                    break                                 # too slow: switch to Newton
-                prev = gnorm
-                u = u + np.linalg.solve(A, -np.append(G, arc))
-                if not np.all(np.isfinite(u)):
-                    u = u_pred.copy()
-                    break
+                ev, G, J = self.evaluate(u)           # refresh the Jacobian where we stand
+                A = np.vstack([J, t])
+                restarts, prev = 1, np.inf
+                continue
+            prev = gnorm
+            du = np.linalg.solve(A, -np.append(G, arc))
+            u = u + du
+            if not np.all(np.isfinite(u)) or np.linalg.norm(u - u_pred) > max_move:
+                break
+            G_new = self.residual(u)
+            ev = None
+            A[:-1] += np.outer(G_new - G - A[:-1] @ du, du) / (du @ du)   # Broyden (good)
+            G = G_new
+        raise ConvergenceError(f"corrector did not converge (|G| = {np.max(np.abs(G)):.2e} "
+                               f"after {it} iterations)")
+
+    def _newton(self, u_pred, t, tol, max_iter):
+        """Full Newton on ``[G(u); t·(u − u_pred)] = 0``: a full Jacobian every iteration."""
+        u = u_pred.copy()
         for it in range(1, max_iter + 1):
             ev, G, J = self.evaluate(u)
             gnorm = float(np.max(np.abs(G)))
             arc = float(t @ (u - u_pred))
             if gnorm < tol and abs(arc) < tol:
                 return u, ev, J, it - 1
-            du = np.linalg.solve(np.vstack([J, t]), -np.append(G, arc))
-            u = u + du
+            u = u + np.linalg.solve(np.vstack([J, t]), -np.append(G, arc))
             if not np.all(np.isfinite(u)):
                 break
         ev, G, J = self.evaluate(u)
@@ -602,9 +662,6 @@ class NaturalBranch(_OrbitArrays):
     def z(self) -> np.ndarray:
         return np.array([o.z for o in self.orbits])
 
-    def _orbit_list(self) -> list:
-        return self.orbits
-
 
 def continuation(fmap: Map, start, parameter, algorithm: PseudoArclength | Natural = PseudoArclength(),
                  settings: ContinuationSettings = ContinuationSettings(), *, p=None,
@@ -675,13 +732,14 @@ def continuation(fmap: Map, start, parameter, algorithm: PseudoArclength | Natur
     else:
         p0 = fmap.parameter_vector(p)
         z0 = find_periodic_orbit(fmap, start, p0, tol=tol).z
-    prob = _Problem(fmap, parameter, p0, st.method, st.grazing, alg.scale)
+    prob = _Problem(fmap, parameter, p0, st.method, st.grazing, alg.scale, alg.chord)
     branch = Branch(fmap, parameter, scale=prob.scale)
+    grow, shrink = (GROW_QUASI_NEWTON, SHRINK_QUASI_NEWTON) if alg.chord else (2, 5)
     u = np.append(z0, p0[prob.k] / prob.scale)
     try:
         ev, G, J = prob.evaluate(u)
         if np.max(np.abs(G)) > 10 * tol:
-            u, ev, J, _ = prob.correct(u, np.eye(u.size)[-1], tol, max_iter)
+            u, ev, J, _ = prob.correct(u, np.eye(u.size)[-1], tol, max_iter, J)
     except (ConvergenceError, IntegrationError) as exc:
         raise ContinuationError(f"the start point is not a fixed point: {exc}", branch) from exc
     tangent = alg.tangent
@@ -699,10 +757,7 @@ def continuation(fmap: Map, start, parameter, algorithm: PseudoArclength | Natur
         try:
             u_pred = cur.u + step * cur.tangent
             u_new, ev, J, iters = prob.correct(u_pred, cur.tangent, tol, max_iter,
-                                               cur.jacobian if alg.chord else None)
-            if np.linalg.norm(u_new - u_pred) > alg.max_correction * step:
-                raise ConvergenceError("the corrector moved far from the predictor (another "
-                                       "branch nearby?)")
+                                               cur.jacobian, alg.max_correction * step)
             new = prob.point(u_new, ev, J, cur.tangent)
             if new.tangent @ cur.tangent < np.cos(alg.max_turn):
                 raise ConvergenceError("tangent turned too far")
@@ -717,9 +772,9 @@ def continuation(fmap: Map, start, parameter, algorithm: PseudoArclength | Natur
         _detect(prob, branch, k, step, st.detect, st.locate, tol, max_iter)
         report(f"point {len(branch.points)}: {parameter} = {new.parameter:.8g}, ds = {step:.2e},"
                f" |mu|max = {new.orbit.spectral_radius:.5g}")
-        if iters <= 2:
+        if iters <= grow:
             step = min(step * 1.5, alg.ds_max)
-        elif iters >= 5:
+        elif iters >= shrink:
             step = max(step * 0.5, alg.ds_min)
         if not bounds[0] <= new.parameter <= bounds[1]:
             branch.stop_reason = f"{parameter} left the bounds {bounds}"
@@ -727,6 +782,7 @@ def continuation(fmap: Map, start, parameter, algorithm: PseudoArclength | Natur
     else:
         branch.stop_reason = f"max_points={max_points} reached"
     branch.wall_time = time.perf_counter() - t_start
+    branch.evaluations = dict(plain=prob.plain, full=prob.full)
     return branch
 
 
@@ -948,6 +1004,7 @@ class BranchRecord:
     stop_reason: str = ""
     wall_time: float = 0.0
     period: int = 1
+    evaluations: dict = field(default_factory=dict)
 
     def __post_init__(self):
         self.parameter_values = np.asarray(self.parameter_values, dtype=float)
@@ -977,7 +1034,8 @@ class BranchRecord:
                                               for t in self.times],
                     multipliers=[[[m.real, m.imag] for m in row] for row in self.multipliers],
                     stable=self.stable.tolist(), bifurcations=self.bifurcations,
-                    stop_reason=self.stop_reason, wall_time=self.wall_time, period=self.period)
+                    stop_reason=self.stop_reason, wall_time=self.wall_time, period=self.period,
+                    evaluations=self.evaluations)
 
 
 @dataclass(frozen=True)

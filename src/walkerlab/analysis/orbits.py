@@ -137,7 +137,7 @@ def orbit_from_evaluation(fmap: Map, ev: MapEvaluation, residual: float, iterati
 
 def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: int = 40,
                         method: str = "analytic", min_damping: float = 1.0 / 64,
-                        verbose: bool = False) -> PeriodicOrbit:
+                        quasi_newton: bool = True, verbose: bool = False) -> PeriodicOrbit:
     """Find a fixed point of ``fmap`` (a periodic orbit) by damped Newton iteration.
 
     Parameters
@@ -151,10 +151,17 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
     tol : float
         Converged when ``max|F(z) − z − shift| < tol``.
     max_iter : int
+        Newton iterations (each is one step, however many damped trials it takes).
     method : {"analytic", "fd"}
         Jacobians from the variational equations with saltation, or by central differences.
     min_damping : float
         Smallest line-search step fraction before giving up.
+    quasi_newton : bool
+        Compute the Jacobian in full (a sensitivity integration) only at the start, where a
+        full Newton step fails to reduce the residual, and at the solution (for the
+        multipliers); in between, refine it by Broyden's rank-one updates, so that most
+        iterations cost one plain map evaluation. ``False``: a full Jacobian at every trial
+        point (classic damped Newton). Both converge to the same orbit within ``tol``.
     verbose : bool
         Print each iteration.
 
@@ -178,25 +185,35 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
     # it ends in a Zeno sequence (for a walker map, the chatter stop of a collapse)
     no_return = (SectionError, ZenoError)
 
-    def residual_at(v):
+    def full_at(v):
         ev = fmap.evaluate(v, pv, jacobian=True, method=method)
         return ev, ev.image - v - fmap.shift
 
+    def residual_at(v):
+        if not quasi_newton:
+            return full_at(v)
+        return None, fmap.evaluate(v, pv).image - v - fmap.shift
+
     try:
-        ev, r = residual_at(z)
+        ev, r = full_at(z)
     except no_return as exc:
         raise ConvergenceError(f"the initial guess does not return to the section: {exc}",
                                history) from exc
-    for k in range(max_iter + 1):
+    J = ev.jacobian - eye
+    fresh = True                                  # J was computed in full at z
+    k = 0
+    while True:
         rnorm = float(np.max(np.abs(r)))
-        history.append(dict(iteration=k, residual=rnorm))
+        if not history or history[-1]["iteration"] != k:
+            history.append(dict(iteration=k, residual=rnorm))
         if verbose:
             print(f"newton {k}: |F(z) - z| = {rnorm:.3e}")
         if rnorm < tol:
-            return orbit_from_evaluation(fmap, ev, rnorm, k, history)
+            if ev is None:
+                ev, r = full_at(z)                # the multipliers need the full Jacobian
+            return orbit_from_evaluation(fmap, ev, float(np.max(np.abs(r))), k, history)
         if k == max_iter:
             break
-        J = ev.jacobian - eye
         try:
             dz = np.linalg.solve(J, -r)
         except np.linalg.LinAlgError as exc:
@@ -207,16 +224,29 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
         while True:
             try:
                 ev_new, r_new = residual_at(z + lam * dz)
-                if np.max(np.abs(r_new)) < (1.0 - 0.25 * lam) * rnorm or lam <= min_damping:
-                    break
+                accepted = bool(np.max(np.abs(r_new)) < (1.0 - 0.25 * lam) * rnorm)
             except no_return:
-                if lam <= min_damping:
+                if lam <= min_damping and fresh:
                     raise ConvergenceError(f"every damped Newton step from iteration {k} left "
                                            "the section's domain", history) from None
+                accepted = False
+            if accepted or not fresh or lam <= min_damping:
+                break
             lam *= 0.5
+        if not accepted and not fresh:
+            ev, r = full_at(z)                    # the updated Jacobian failed: refresh it
+            J, fresh = ev.jacobian - eye, True
+            continue
         history[-1].update(step=float(np.max(np.abs(lam * dz))), damping=lam)
-        z = z + lam * dz
+        step = lam * dz
+        if ev_new is None:                        # Broyden's ("good") rank-one update
+            J = J + np.outer(r_new - r - J @ step, step) / (step @ step)
+            fresh = False
+        else:
+            J, fresh = ev_new.jacobian - eye, True
+        z = z + step
         ev, r = ev_new, r_new
+        k += 1
     raise ConvergenceError(f"Newton did not converge in {max_iter} iterations (last residual "
                            f"{history[-1]['residual']:.3e}); improve the initial guess",
                            history)
