@@ -17,17 +17,27 @@ studies do not). Every located bifurcation is compared with the same one in the 
 results (``data/cache``), which the previous corrector computed: the largest difference in
 slope is reported, and the run fails if one exceeds ``--tolerance``.
 
+With ``--reference-src DIR`` the same diagram is first computed by another source tree
+(e.g. a worktree of an older commit: ``DIR/src`` is put first on the workers' path, with a
+build folder of its own), in the same run, and both timings are kept: the ratio of the two
+is the speed-up, measured side by side.
+
 Run:  .venv/bin/python benchmarks/bench_diagram.py [--processes 2] [--tolerance 1e-6]
-Writes ``build/benchmarks/diagram.json`` and prints a table.
+                                                    [--reference-src DIR] [--out DIR]
+Writes ``diagram.json`` (default in ``build/benchmarks``; the performance page reads
+``data/benchmarks/diagram.json``) and prints a table.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
 import platform
+import subprocess
 import sys
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -91,8 +101,11 @@ def main(argv=None) -> int:
     ap.add_argument("--processes", type=int, default=2)
     ap.add_argument("--tolerance", type=float, default=1e-6)
     ap.add_argument("--out", default=str(REPO / "build" / "benchmarks"))
+    ap.add_argument("--reference-src", default=None,
+                    help="another checkout whose src/ computes the diagram first, for the ratio")
     args = ap.parse_args(argv)
     os.environ.setdefault("PYTHONHASHSEED", "0")
+    reference = _reference(args) if args.reference_src else None
     t0 = time.perf_counter()
     if args.processes > 1:
         with ProcessPoolExecutor(args.processes) as pool:
@@ -108,7 +121,8 @@ def main(argv=None) -> int:
                processes=args.processes, wall_seconds=wall,
                summed_seconds=sum(r["seconds"] for r in rows),
                stored_summed_seconds=sum(r["stored_seconds"] or 0.0 for r in rows),
-               tolerance=args.tolerance, agree=ok, studies=rows)
+               tolerance=args.tolerance, agree=ok, studies=rows,
+               measured=datetime.date.today().isoformat(), reference=reference)
     Path(args.out).mkdir(parents=True, exist_ok=True)
     (Path(args.out) / "diagram.json").write_text(json.dumps(out, indent=1))
     for r in rows:
@@ -120,7 +134,26 @@ def main(argv=None) -> int:
     print(f"whole diagram: {wall:.1f} s wall on {args.processes} process(es), "
           f"{out['summed_seconds']:.1f} s summed; stored results took "
           f"{out['stored_summed_seconds']:.1f} s summed")
+    if reference:
+        print(f"reference tree {reference['src']}: {reference['wall_seconds']:.1f} s wall, "
+              f"{reference['summed_seconds']:.1f} s summed; speed-up "
+              f"{reference['wall_seconds'] / wall:.1f}x in wall time")
     return 0 if ok else 1
+
+
+def _reference(args) -> dict:
+    """Run this benchmark with another source tree in a subprocess; its timings."""
+    src = Path(args.reference_src).resolve()
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, PYTHONPATH=str(src / "src"),
+                   WALKERLAB_BUILD_DIR=str(src / "build"),
+                   NUMBA_CACHE_DIR=str(src / "build" / "numba-cache"))
+        subprocess.run([sys.executable, __file__, "--processes", str(args.processes),
+                        "--tolerance", str(args.tolerance), "--out", tmp], env=env, check=False)
+        out = json.loads((Path(tmp) / "diagram.json").read_text())
+    return dict(src=str(src), wall_seconds=out["wall_seconds"],
+                summed_seconds=out["summed_seconds"], agree=out["agree"],
+                studies={r["study"]: r["seconds"] for r in out["studies"]})
 
 
 if __name__ == "__main__":

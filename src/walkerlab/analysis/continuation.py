@@ -13,7 +13,8 @@ branch):
 - *branch point* (pitchfork, transcritical; +1): ``det [[∂F − I, ∂F/∂λ], [tᵀ]]``;
 - *flip* (period doubling; −1): ``det(∂F + I)``;
 - *Neimark–Sacker* (``e^{±iϑ}``): ``Π_{i<j} (μ_i μ_j − 1)``, kept only if a complex pair
-  lies on the unit circle (otherwise it is a neutral saddle);
+  lies on the unit circle (otherwise it is a neutral saddle); a sign change between two
+  points neither of which has a complex pair is not located at all;
 - *grazing* (any multipliers): the clearance of a named event along the orbit.
 
 At a flip or branch point, :func:`switch_branch` starts the period-doubled branch or the
@@ -608,6 +609,11 @@ def is_genuine_neimark_sacker(multipliers, margin: float = 0.3, tol: float = 0.0
     return bool(margin < angle < np.pi - margin)
 
 
+def _complex_pair(multipliers) -> bool:
+    """Whether some multipliers form a complex pair (imaginary part above 1e-6)."""
+    return bool(np.any(np.abs(np.imag(multipliers)) > 1e-6))
+
+
 def _ns_test(mu):
     prod = 1.0 + 0j
     for i in range(mu.size):
@@ -831,6 +837,9 @@ def _detect(prob, branch, k, step, detect, locate, tol, max_iter):
         fa, fb = a.tests[name], b.tests[name]
         if not (np.sign(fa) != np.sign(fb) and fa != 0.0):
             continue
+        if name == "neimark_sacker" and not (_complex_pair(a.orbit.multipliers)
+                                             or _complex_pair(b.orbit.multipliers)):
+            continue                  # a real pair through product 1: a neutral saddle
         located = _locate(prob, a, step, name, fa, fb, tol, max_iter) if locate else None
         kind, detail = name, ""
         if located is None:
