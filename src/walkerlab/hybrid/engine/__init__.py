@@ -25,6 +25,8 @@ Algorithm
   columns and ``S' = J S + ∂f/∂p`` for the selected parameter columns; at every event
   ``S ← C S (+ c_p)`` with the saltation matrix
   ``C = g_x + (f⁺ − g_x f⁻) h_x / (h_x f⁻)`` and ``c_p = g_p + (f⁺ − g_x f⁻) h_p / (h_x f⁻)``.
+  The sensitivities' dense output (and DOP853's extra dense-output stages for them) is
+  formed only on a step that ends at an event, where ``S`` is interpolated to the instant.
 * Events: on every accepted step each event function is sampled on the dense output at
   ``n_samples`` sub-intervals, together with its time derivative (central difference on the
   interpolant). A sign change in the event's direction, or an interior extremum that

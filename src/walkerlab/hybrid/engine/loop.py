@@ -21,7 +21,7 @@ from .layout import (ARM_ARMED, ARM_DISARMED, ARM_PENDING, F_ATOL, F_EVENT_TOL, 
                      N_STEPS, STATUS_END, STATUS_MAX_EVENTS, STATUS_MAX_STEPS,
                      STATUS_NONFINITE, STATUS_STEP_TOO_SMALL, STATUS_TERMINAL, STATUS_ZENO)
 from .stepper import (MAX_FACTOR, MIN_FACTOR, SAFETY, dense_coefficients, dense_eval,
-                      err_norm, initial_step, save_step, sens_rhs, stage)
+                      err_norm, initial_step, save_step, sens_rhs, stage, stage_input)
 from .workspace import Model, allocate, new_records
 
 _F1 = T.float64[::1]
@@ -161,16 +161,13 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                 reaches_end = False
             # all stages, including the first-same-as-last one (whose input is y_new: row
             # n_stages of A holds B) and DOP853's dense-output stages; one code site keeps the
-            # kernel call free of helper-call overhead
+            # kernel call free of helper-call overhead. The dense-output stages only for the
+            # state: the sensitivities' dense output is needed at an event only (below)
             j0 = 0 if need_f0 else 1
             for j in range(j0, ntot):
-                for c in range(N):
-                    acc = 0.0
-                    for r in range(j):
-                        acc += tabA[j, r] * K[r, c]
-                    Ytmp[c] = Y[c] + h * acc
+                stage_input(tabA, K, Y, h, j, N if j <= n_stages else n, Ytmp)
                 rhs(Ytmp[:n], s, p, K[j][:n])        # views of borrowed arrays: no refcounts
-                if kt > 0:
+                if kt > 0 and j <= n_stages:
                     sens_rhs(rhs, jac, rhs_p, caps, Ytmp, s, p, n, kt, nsp, sp_idx, K, j,
                              Ytmp[:n], ws.J, ws.Jp_full, ws.Jp_fd, ws.w1, ws.w2, ws.wx, ws.wp)
                 if j == n_stages:
@@ -205,7 +202,9 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
             status = STATUS_NONFINITE
             break
         info[N_ACCEPTED] += 1
-        dense_coefficients(kind, tabD, K, n_stages, Y, Ynew, h, N, Dc)
+        # the state's dense output (for the event scan and t_eval); the sensitivities' one
+        # only if the step ends at an event
+        dense_coefficients(kind, tabD, K, n_stages, Y, Ynew, h, 0, n, Dc)
 
         # ---- events in this step --------------------------------------------------------
         found = False
@@ -249,6 +248,14 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
             continue
 
         # ---- the events of this instant -------------------------------------------------
+        if sens:
+            # the sensitivities' part of DOP853's dense-output stages (their inputs again,
+            # the same numbers as in the step) and of the dense-output coefficients
+            for j in range(n_stages + 1, ntot):
+                stage_input(tabA, K, Y, h, j, N, Ytmp)
+                sens_rhs(rhs, jac, rhs_p, caps, Ytmp, s, p, n, kt, nsp, sp_idx, K, j,
+                         Ytmp[:n], ws.J, ws.Jp_full, ws.Jp_fd, ws.w1, ws.w2, ws.wx, ws.wp)
+            dense_coefficients(kind, tabD, K, n_stages, Y, Ynew, h, n, N, Dc)
         dense_eval(kind, Dc, Y, theta_g, N, Ytmp)
         for c in range(N):
             Y[c] = Ytmp[c]

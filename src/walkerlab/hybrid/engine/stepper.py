@@ -24,6 +24,23 @@ def stage(rhs, Y, s, p, n, K, row, xb, fb):
         K[row, c] = fb[c]
 
 
+@nb.njit(cache=True, inline='always')
+def stage_input(tabA, K, Y, h, j, nc, Ytmp):
+    """Ytmp[:nc] = Y + h Σ_{r<j} A[j, r] K[r], the stage input of stage j.
+
+    Stage by stage, so that the innermost loop runs along the components (contiguous,
+    vectorised); each component's sum still adds the stages in the order of r, so the
+    numbers are those of a dot product per component."""
+    for c in range(nc):
+        Ytmp[c] = 0.0
+    for r in range(j):
+        a = tabA[j, r]
+        for c in range(nc):
+            Ytmp[c] += a * K[r, c]
+    for c in range(nc):
+        Ytmp[c] = Y[c] + h * Ytmp[c]
+
+
 @nb.njit(cache=True)
 def sens_rhs(rhs, jac, rhs_p, caps, Y, s, p, n, kt, nsp, sp_idx, K, row, xb, J, Jp_full,
               Jp_fd, w1, w2, wx, wp):
@@ -32,12 +49,20 @@ def sens_rhs(rhs, jac, rhs_p, caps, Y, s, p, n, kt, nsp, sp_idx, K, row, xb, J, 
         jac(xb, s, p, J)
     else:
         fd_rhs(rhs, xb, s, p, False, np.arange(n), J, w1, w2, wx, wp)
+    # J S row by row, skipping J's zero entries (a mechanical model's J is mostly zeros:
+    # the kinematic rows hold single ones); the sum over l keeps its order, so the result
+    # is the dense product's
     for i in range(n):
+        base = n + i * kt
         for c in range(kt):
-            acc = 0.0
-            for l in range(n):
-                acc += J[i, l] * Y[n + l * kt + c]
-            K[row, n + i * kt + c] = acc
+            K[row, base + c] = 0.0
+        for l in range(n):
+            a = J[i, l]
+            if a == 0.0:
+                continue
+            src = n + l * kt
+            for c in range(kt):
+                K[row, base + c] += a * Y[src + c]
     if nsp > 0:
         if caps[C_RHS_P]:
             rhs_p(xb, s, p, Jp_full)
@@ -52,24 +77,25 @@ def sens_rhs(rhs, jac, rhs_p, caps, Y, s, p, n, kt, nsp, sp_idx, K, row, xb, J, 
 
 
 @nb.njit(cache=True, inline='always')
-def dense_coefficients(kind, tab_dense, K, n_stages, Y0, Y1, h, N, Dc):
-    """Dense-output coefficients of the step from Y0 to Y1 into Dc."""
+def dense_coefficients(kind, tab_dense, K, n_stages, Y0, Y1, h, c0, c1, Dc):
+    """Dense-output coefficients of the step from Y0 to Y1 into Dc, of the components
+    ``c0 <= c < c1`` (each component's coefficients depend on that component alone)."""
     if kind == 0:
         # Q = h * K^T P   (P: (n_stages+1) x 4)
         for j in range(4):
-            for c in range(N):
+            for c in range(c0, c1):
                 acc = 0.0
                 for r in range(n_stages + 1):
                     acc += K[r, c] * tab_dense[r, j]
                 Dc[j, c] = h * acc
     else:
-        for c in range(N):
+        for c in range(c0, c1):
             dy = Y1[c] - Y0[c]
             Dc[0, c] = dy
             Dc[1, c] = h * K[0, c] - dy
             Dc[2, c] = 2.0 * dy - h * (K[n_stages, c] + K[0, c])
         for j in range(tab_dense.shape[0]):
-            for c in range(N):
+            for c in range(c0, c1):
                 acc = 0.0
                 for r in range(tab_dense.shape[1]):
                     acc += tab_dense[j, r] * K[r, c]
