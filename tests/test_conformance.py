@@ -86,6 +86,24 @@ def test_full_monodromy_has_the_trivial_multiplier(case):
     assert np.min(np.abs(orbit.multipliers)) < 1e-8
 
 
+def test_a_map_integrates_only_its_free_columns_of_the_monodromy():
+    """The Jacobian from the free columns alone is the one from all of them (to round-off);
+    only the map asked for all columns reports the full monodromy."""
+    strobe = wl.PoincareMap(braille_printer(), "strobe", free=("x", "v"), t_max=60,
+                            integrator=TIGHT)
+    z = [-1.3019, 0.3548]
+    part = strobe.evaluate(z, jacobian=True, params=["sigma"])
+    full = strobe.with_full_monodromy().evaluate(z, jacobian=True, params=["sigma"])
+    assert part.extra["trajectory"].stm.shape == (3, 2) and "monodromy" not in part.extra
+    assert full.extra["monodromy"].shape == (3, 3) and not strobe.full_monodromy
+    assert np.array_equal(part.image, full.image)
+    scale = np.max(np.abs(full.jacobian))
+    assert np.max(np.abs(part.jacobian - full.jacobian)) < 1e-13 * scale
+    assert np.max(np.abs(part.extra["reduced_monodromy"] - full.extra["reduced_monodromy"])) \
+        < 1e-13 * scale
+    assert np.array_equal(part.param_jacobian, full.param_jacobian)
+
+
 def test_a_wrong_kernel_fails_the_check():
     system = simplest_walker()
 

@@ -126,16 +126,23 @@ def check_kernels(system: HybridSystem, x, s=None, p=None, *, events=None,
     return rep
 
 
-def _flow_leaves_map(fmap, extra, fdir) -> bool:
+def _flow_leaves_map(fmap, z, p, extra, fdir) -> bool:
     """Whether the flow along coordinates the map leaves out feeds back into the map's own
     (the phase of a stroboscopic map does; a walker's ignorable position down the slope
-    does not), which makes the reduced monodromy's trivial-multiplier check meaningless."""
+    does not), which makes the reduced monodromy's trivial-multiplier check meaningless.
+
+    This needs the monodromy's columns of the coordinates left out: a Poincaré map that
+    integrates only its free columns is evaluated again with all of them."""
     full, M = extra.get("flow_direction_full"), extra.get("monodromy")
     free = list(getattr(fmap, "free", ()))
-    if full is None or M is None or not free:
+    if full is None or not free:
         return False
     dropped = [i for i in range(full.size) if i not in free]
     if not dropped:
+        return False
+    if M is None and hasattr(fmap, "with_full_monodromy"):
+        M = fmap.with_full_monodromy().evaluate(z, p, jacobian=True).extra["monodromy"]
+    if M is None:
         return False
     leak = M[np.ix_(free, dropped)] @ full[dropped]
     return bool(np.linalg.norm(leak) > 1e-9 * max(np.linalg.norm(fdir), 1e-300))
@@ -179,7 +186,7 @@ def check_monodromy(fmap: Map, z, p=None, *, params=(), rtol: float = 1e-6,
         rep.errors["param_jacobian"] = _rel(ana.param_jacobian, fd.param_jacobian)
     M = ana.extra.get("reduced_monodromy")
     fdir = ana.extra.get("flow_direction")
-    if M is not None and fdir is not None and _flow_leaves_map(fmap, ana.extra, fdir):
+    if M is not None and fdir is not None and _flow_leaves_map(fmap, z, p, ana.extra, fdir):
         rep.skipped["trivial_multiplier"] = (
             "the flow moves coordinates the map leaves out (e.g. the phase of a stroboscopic "
             "map), so the reduced monodromy has no trivial multiplier")

@@ -10,7 +10,9 @@ flow direction is projected out:
 
 where ``M`` is the full monodromy matrix (with the section's own saltation matrix, so it has
 the trivial multiplier 1 along the flow), ``S⁻`` the state-transition matrix just before the
-last section crossing and ``f∓`` the vector field before and after its reset.
+last section crossing and ``f∓`` the vector field before and after its reset. Both formulas
+act column by column, so only the columns of the map's coordinates are integrated (see
+``full_monodromy``).
 
 Coordinates that are cyclic (a walker's position down the slope) or fixed by the section
 (a forcing phase on a stroboscopic section) can be left out of the map with ``free``: they
@@ -19,6 +21,7 @@ are then held at their ``reference`` values at the start of every return.
 
 from __future__ import annotations
 
+import copy
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -72,8 +75,16 @@ class PoincareMap(Map):
     integrator : mapping or IntegratorOptions, optional
         Integrator options (``rtol``, ``atol``, ``method``, ...: see
         :class:`~walkerlab.hybrid.options.IntegratorOptions`); a mapping applies on top of the model's own
-        ``integrator_defaults``. The map sets ``terminal``, ``stm`` and
+        ``integrator_defaults``. The map sets ``terminal``, ``stm``, ``tangent`` and
         ``param_sensitivity`` itself.
+    full_monodromy : bool
+        Integrate all ``n`` columns of the state-transition matrix, so that an evaluation
+        with ``jacobian=True`` has the full ``n`` × ``n`` monodromy in ``extra["monodromy"]``
+        (the conformance checks use it). By default only the columns of the free
+        coordinates are integrated, which is all the Jacobian needs, and
+        ``extra["monodromy"]`` is there only when every coordinate is free;
+        ``extra["reduced_monodromy"]`` (its free rows and columns) always is. See
+        :meth:`with_full_monodromy`.
     """
 
     def __init__(self, system: HybridSystem, section: str, *, period: int = 1, s0=None,
@@ -81,7 +92,8 @@ class PoincareMap(Map):
                  free: Sequence[str | int] | None = None, reference=None,
                  shift: Mapping[str, float] | None = None, p: Mapping | None = None,
                  t_max: float = 100.0, min_return_time: float = 1e-3,
-                 integrator: Mapping | IntegratorOptions | None = None):
+                 integrator: Mapping | IntegratorOptions | None = None,
+                 full_monodromy: bool = False):
         if period < 1:
             raise ModelError(f"period must be >= 1, got {period}")
         self.system = system
@@ -119,6 +131,7 @@ class PoincareMap(Map):
         self.integrator = (integrator if isinstance(integrator, IntegratorOptions)
                            else dict(integrator or {}))
         self.coordinate_names = tuple(system.states[i] for i in self.free)
+        self.full_monodromy = bool(full_monodromy)
 
     def default_parameters(self) -> np.ndarray:
         return self._defaults.copy()
@@ -145,7 +158,14 @@ class PoincareMap(Map):
                                   for i, v in zip(self.free, self.shift) if v},
                            p=dict(zip(self.parameter_names, self._defaults)),
                            t_max=self.t_max * period / self.period,
-                           min_return_time=self.min_return_time, integrator=self.integrator)
+                           min_return_time=self.min_return_time, integrator=self.integrator,
+                           full_monodromy=self.full_monodromy)
+
+    def with_full_monodromy(self) -> "PoincareMap":
+        """The same map integrating all columns of the monodromy (``full_monodromy=True``)."""
+        twin = copy.copy(self)
+        twin.full_monodromy = True
+        return twin
 
     def full_state(self, z) -> np.ndarray:
         """The full state on the section for map coordinates ``z``."""
@@ -156,8 +176,13 @@ class PoincareMap(Map):
     def _evaluate(self, z, p, jacobian, params):
         sys = self.system
         x0 = self.full_state(z)
+        # the monodromy's columns integrated, and where the free ones are among them
+        all_columns = self.full_monodromy or np.unique(self.free).size == sys.n
+        columns, free_columns = ((np.arange(sys.n), self.free) if all_columns
+                                 else (self.free, np.arange(self.dim)))
+        tangent = np.eye(sys.n)[:, columns] if jacobian else None
         traj = integrate(sys, x0, (0.0, self.t_max), s0=self.discrete_state(x0, p), p=p,
-                         terminal={self.arrival: self.period}, stm=jacobian,
+                         terminal={self.arrival: self.period}, stm=False, tangent=tangent,
                          param_sensitivity=params,
                          blank={self.section: self.min_return_time,
                                 self.arrival: self.min_return_time}, options=self.integrator)
@@ -189,9 +214,10 @@ class PoincareMap(Map):
                 DP = M - np.outer(fp, hx @ traj.stm_before_last_event) / denom
                 if R is not None:
                     M, DP, fp = R @ M, R @ DP, R @ fp
-                A = DP[np.ix_(self.free, self.free)]
-                extra["monodromy"] = M
-                extra["reduced_monodromy"] = M[np.ix_(self.free, self.free)]
+                A = DP[np.ix_(self.free, free_columns)]
+                if all_columns:
+                    extra["monodromy"] = M
+                extra["reduced_monodromy"] = M[np.ix_(self.free, free_columns)]
                 extra["flow_direction"] = fp[self.free]
                 extra["flow_direction_full"] = fp
             if params:

@@ -200,7 +200,7 @@ def _poincare_map_on(pmap: PoincareMap, free) -> PoincareMap:
                        reference=pmap.reference, shift=shift,
                        p=dict(zip(pmap.parameter_names, pmap.default_parameters())),
                        t_max=pmap.t_max, min_return_time=pmap.min_return_time,
-                       integrator=pmap.integrator)
+                       integrator=pmap.integrator, full_monodromy=pmap.full_monodromy)
 
 
 class ControlledMap:
