@@ -1,11 +1,12 @@
 """Monodromy benchmark: the Jacobian of a Poincaré map from the variational equations with
 saltation matrices against central differences of the map, side by side in one run.
 
-Cases: the simplest walker's heel-strike map at its stable gait (analytic derivative
-kernels), and the 2D walker's half map at its reference gait (its variational equations use
-central differences of the right-hand side inside the integrator). For each: wall time of
-one Jacobian by each method (best of ``--repeat``), their ratio, and the largest difference
-between the two Jacobians and between their multipliers.
+Cases: the simplest walker's heel-strike map at its stable gait, and the 2D walker's half
+map at its reference gait (14 of its 18 states free: the variational equations integrate
+only those 14 columns). Both models have analytic Jacobians of the right-hand side, event
+functions and resets. For each: wall time of one Jacobian by each method (best of
+``--repeat``), their ratio, and the largest difference between the two Jacobians and
+between their multipliers.
 
 Run:  .venv/bin/python benchmarks/bench_monodromy.py [--repeat 3] [--out build/benchmarks]
 Writes ``monodromy.json`` and prints a table.
