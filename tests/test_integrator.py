@@ -405,6 +405,51 @@ def test_failures_raise_typed_errors_with_the_partial_trajectory():
     assert partial.status == "max_steps" and partial.t < 100.0
 
 
+@K.rhs_kernel
+def _cliff_rhs(x, s, p, out):          # x' = 1 up to x = 1, undefined (NaN) past it
+    out[0] = 1.0 if x[0] <= 1.0 else math.nan
+
+
+CLIFF = wl.HybridSystem("cliff", ("x",), {}, [], _cliff_rhs, _no_events, _identity_reset)
+
+
+def _bounded(fn, seconds=20.0):
+    """Run ``fn``; fail if it takes longer than ``seconds`` (a hang shows as a failure)."""
+    start = time.perf_counter()
+    try:
+        fn()
+    finally:
+        assert time.perf_counter() - start < seconds
+
+
+def test_a_non_finite_vector_field_at_the_start_raises_at_once(garcia):
+    """Overflowing derivatives at the start (a zero first step before) or a NaN state
+    derivative end in NonFiniteStateError with the partial trajectory, within max_steps."""
+    def run():
+        with pytest.raises(wl.NonFiniteStateError, match="NaN or infinite") as info:
+            wl.integrate(garcia, [0.0, 1e300, 0.0, 0.0], 1.0, max_steps=10)
+        assert info.value.trajectory.t == 0.0
+    _bounded(run)
+
+
+def test_a_vector_field_that_turns_nan_mid_run_is_not_reported_as_stiffness():
+    def run():
+        with pytest.raises(wl.NonFiniteStateError) as info:
+            wl.integrate(CLIFF, [0.0], 3.0)
+        assert 0.9 < info.value.trajectory.t <= 1.0 + 1e-9
+    _bounded(run)
+
+
+def test_rejected_steps_count_against_max_steps():
+    """A run whose steps are all rejected stops at max_steps (it spun forever before)."""
+    def run():
+        with pytest.raises((wl.MaxStepsError, wl.NonFiniteStateError)):
+            wl.integrate(CLIFF, [1.0 + 1e-12], 3.0, max_steps=10)
+        tr = wl.integrate(CLIFF, [0.5], 3.0, max_steps=3, raise_on_failure=False)
+        assert tr.stats["steps"] <= 3
+    _bounded(run)
+
+
 def test_bad_inputs_raise_model_errors(garcia):
     with pytest.raises(wl.ModelError, match="has 4 states"):
         wl.integrate(garcia, [0.1, 0.2], 1.0)

@@ -292,8 +292,10 @@ class Integrator:
             raise EventError(f"{where}: more than max_events={o.max_events} events; raise "
                              "max_events or shorten t_span.", traj)
         if status == layout.STATUS_NONFINITE:
-            raise NonFiniteStateError(f"{where}: the state became NaN or infinite; check the "
-                                      "vector field near this state (traj.x).", traj)
+            raise NonFiniteStateError(f"{where}: the state or its derivative became NaN or "
+                                      "infinite (the vector field is undefined or overflows "
+                                      "at or next to this state); check the model's parameters "
+                                      "and the vector field near traj.x.", traj)
         raise IntegrationError(f"{where}: integration failed with status {status}", traj)
 
 

@@ -128,13 +128,16 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
     info[N_RHS] += 1
     if m > 0:
         arm_at_start(events, p, directions, armed0, event_tol, ws)
-    h = initial_step(model, p, sp_idx, fopts, tabI[3], ws)
-
     status = STATUS_END
+    for c in range(n):
+        if not np.isfinite(K[0, c]):          # the vector field at the start state itself
+            status = STATUS_NONFINITE
+    h = initial_step(model, p, sp_idx, fopts, tabI[3], ws) if status == STATUS_END else 0.0
+
     need_f0 = False
     last_event_t = -np.inf
     consec = 0
-    while True:
+    while status == STATUS_END:
         if t >= t_end:
             status = STATUS_END
             break
@@ -149,10 +152,18 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         h = min(h, hmax)
         reaches_end = False
         rejected = False
-        # ---- one accepted step ------------------------------------------------------
+        nonfinite_err = False
+        # ---- one accepted step (every try counts against max_steps) ---------------------
         while True:
-            if h < hmin:
-                status = STATUS_STEP_TOO_SMALL
+            if info[N_STEPS] >= max_steps:
+                status = STATUS_MAX_STEPS
+                break
+            if not h >= hmin:
+                # a step that shrank to nothing because the error estimate was NaN or
+                # infinite (a vector field undefined or overflowing next to the state) is
+                # reported as such, not as stiffness; a NaN step size too
+                status = (STATUS_NONFINITE if nonfinite_err or h != h
+                          else STATUS_STEP_TOO_SMALL)
                 break
             if t + h >= t_end:
                 h = t_end - t
@@ -186,13 +197,14 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                     factor = min(1.0, factor)
                 h_next = h * factor
                 break
-            if not np.isfinite(err):
+            nonfinite_err = not np.isfinite(err)
+            if nonfinite_err:
                 h *= MIN_FACTOR
             else:
                 h *= max(MIN_FACTOR, SAFETY * err ** err_exp)
             rejected = True
             info[N_REJECTED] += 1
-        if status == STATUS_STEP_TOO_SMALL:
+        if status != STATUS_END:
             break
         finite = True
         for c in range(N):

@@ -199,6 +199,9 @@ def initial_step(model, p, sp_idx, fopts, order, ws):
         d1 = np.sqrt(d1 / n)
         h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
         h0 = min(h0, fopts[F_TEND] - fopts[F_T0])
+        if not h0 > 0.0:
+            return 0.0                  # derivatives so large that no step fits: the caller
+                                        # reports a step below the time resolution
         for c in range(Y.size):
             Ytmp[c] = Y[c] + h0 * K[0, c]
         stage(model.rhs, Ytmp, ws.s, p, n, K, 1, ws.xb, ws.fb)
