@@ -39,7 +39,7 @@ __all__ = [
     "RHS_SIGNATURE", "JAC_SIGNATURE", "EVENTS_SIGNATURE", "EVENT_GRAD_SIGNATURE",
     "RESET_SIGNATURE", "RESET_JAC_SIGNATURE",
     "rhs_kernel", "jac_kernel", "events_kernel", "event_grad_kernel", "reset_kernel",
-    "reset_jac_kernel", "MISSING_JAC", "MISSING_EVENT_GRAD", "MISSING_RESET_JAC",
+    "reset_jac_kernel", "compile_kernel", "MISSING_JAC", "MISSING_EVENT_GRAD", "MISSING_RESET_JAC",
 ]
 
 _F1 = T.float64[::1]
@@ -65,13 +65,43 @@ RESET_TYPE = T.FunctionType(RESET_SIGNATURE)
 RESET_JAC_TYPE = T.FunctionType(RESET_JAC_SIGNATURE)
 
 
+#: the attribute a decorated kernel carries until it is compiled: its fixed signature
+_PENDING = "_walkerlab_signature"
+
+
 def _compiler(signature, doc):
     def decorate(func=None, *, cache=True):
         def wrap(f):
-            return nb.njit(signature, cache=cache)(f)
+            kernel = nb.njit(cache=cache)(f)
+            setattr(kernel, _PENDING, signature)
+            return kernel
         return wrap if func is None else wrap(func)
-    decorate.__doc__ = doc
+    decorate.__doc__ = doc + _LAZY
     return decorate
+
+
+_LAZY = """
+
+    The kernel is compiled to its signature (or loaded from numba's cache) when a model is
+    built from it (:func:`compile_kernel`), not at decoration: importing a module of many
+    models compiles only the kernels of the models it builds."""
+
+
+def compile_kernel(kernel):
+    """Compile a kernel made by one of this module's decorators to its fixed signature, if
+    that is not done yet (then it accepts only that signature, as ``numba.njit(signature)``
+    would have made it); any other object is returned unchanged.
+
+    Returns
+    -------
+    the kernel
+    """
+    signature = getattr(kernel, _PENDING, None)
+    if signature is not None:
+        kernel.compile(signature)
+        kernel.disable_compile()
+        delattr(kernel, _PENDING)
+    return kernel
 
 
 rhs_kernel = _compiler(RHS_SIGNATURE, "Compile ``f(x, s, p, out)`` as a vector-field kernel.")
@@ -102,3 +132,7 @@ def MISSING_EVENT_GRAD(i, x, s, p, out):  # pragma: no cover - placeholder, neve
 def MISSING_RESET_JAC(i, x, s, p, out):  # pragma: no cover - placeholder, never called
     """Stands in for an absent reset-Jacobian kernel (finite differences are used)."""
     out[:, :] = 0.0
+
+
+for _placeholder in (MISSING_JAC, MISSING_EVENT_GRAD, MISSING_RESET_JAC):
+    compile_kernel(_placeholder)        # every model without derivatives passes them

@@ -77,7 +77,7 @@ def _check_kernel(name, kernel, signature, required):
         if required:
             raise ModelError(f"the {name!r} kernel is required")
         return None
-    sigs = getattr(kernel, "signatures", None)
+    sigs = getattr(K.compile_kernel(kernel), "signatures", None)
     if sigs is None or not any(K.T.void(*sig) == signature for sig in sigs):
         raise ModelError(f"kernel {name!r} must be compiled with its fixed signature; decorate "
                          f"it with walkerlab.hybrid.kernels.{_DECORATOR[name]}")
