@@ -28,12 +28,14 @@ source.
 from __future__ import annotations
 
 import inspect
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import sympy as sp
 
+from .. import compile_notice
 from ..errors import ModelError
 from ..hybrid.system import Event, HybridSystem, Parameter
 from . import equations as weq
@@ -187,14 +189,40 @@ TEMPLATES = Path(__file__).parent / "templates"
 _MODULES: dict = {}
 _TIMES: dict = {}
 
+#: the notices of a walker's first build (cold caches; measured on the 2-core development
+#: machine, README "First run"): the derivation when its generated code is missing, else
+#: the compilation of its kernels when numba has not cached them
+_DERIVE_MESSAGE = ("deriving the {variant} walker's equations (sympy) and compiling its "
+                   "kernels (first run on this cache; about 90 s on a 2-core machine, then "
+                   "cached; WALKERLAB_COMPILE_NOTICE=0 silences this)")
+_COMPILE_MESSAGE = ("compiling the {variant} walker's kernels (first run on this numba "
+                    "cache; about 60 s on a 2-core machine, then cached; "
+                    "WALKERLAB_COMPILE_NOTICE=0 silences this)")
+_GENERATED_STEM = re.compile(r"^(walker|musculo)_(?P<variant>\w+?)_(\w+_)?"
+                             r"(equations|kernels|jacobians)$")
+
+
+def _generated_notice(stem: str):
+    match = _GENERATED_STEM.match(stem)
+    if match is None:
+        return None
+    variant = match["variant"]
+    return f"walker-{variant}", _COMPILE_MESSAGE.format(variant=variant)
+
+
+compile_notice.watch_generated(_generated_notice)
+
 
 def _modules(variant: str):
     """The generated equations and kernels of a variant (cached on disk and in memory)."""
     if variant in _MODULES:
         return _MODULES[variant]
+    def derive():
+        compile_notice.notice(f"walker-{variant}", _DERIVE_MESSAGE.format(variant=variant))
+        return _equations_source(variant)
+
     eqs, t_gen, cached = load_cached_module(f"walker_{variant}_equations",
-                                            _derivation_key(variant),
-                                            lambda: _equations_source(variant))
+                                            _derivation_key(variant), derive)
     kern = instantiate(TEMPLATES / "kernels.py", f"walker_{variant}_kernels", {"EQUATIONS": eqs})
     jac = instantiate(TEMPLATES / "jacobian.py", f"walker_{variant}_jacobians",
                       {"EQUATIONS": eqs, "WALKER_KERNELS": kern})
