@@ -15,6 +15,9 @@ export WALKERLAB_BUILD_DIR="${WALKERLAB_BUILD_DIR:-$BUILD}"
 # numba's on-disk cache: the second run of anything starts without recompiling
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$BUILD/numba-cache}"
 export PYTHONHASHSEED=0
+# no first-run notice on stderr (walkerlab.compile_notice): the book check rejects stderr
+# output in executed notebooks
+export WALKERLAB_COMPILE_NOTICE="${WALKERLAB_COMPILE_NOTICE:-0}"
 export PIP_DISABLE_PIP_VERSION_CHECK=1
 
 log() { printf '\n[walkerlab %s] %s\n' "$(date +%H:%M:%S)" "$*"; }

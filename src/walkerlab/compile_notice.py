@@ -5,7 +5,7 @@ the first time (numba, on an empty cache; then they are cached on disk and a new
 loads them in a second or two). So that a first run does not sit at a silent prompt,
 walkerlab prints one line to stderr as such a compilation starts, e.g.::
 
-    walkerlab: compiling the integrator (first run on this cache; about 60 s on a 2-core machine, cached afterwards)
+    walkerlab: compiling the integrator (first run on this cache; about 1-2 min on a 2-core machine, then cached; ...)
 
 It is printed only when numba actually compiles (a cache hit prints nothing), at most once
 per process and kind. Silence it with the environment variable

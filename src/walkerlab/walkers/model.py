@@ -193,10 +193,10 @@ _TIMES: dict = {}
 #: machine, README "First run"): the derivation when its generated code is missing, else
 #: the compilation of its kernels when numba has not cached them
 _DERIVE_MESSAGE = ("deriving the {variant} walker's equations (sympy) and compiling its "
-                   "kernels (first run on this cache; about 90 s on a 2-core machine, then "
+                   "kernels (first run on this cache; about 30-70 s on a 2-core machine, then "
                    "cached; WALKERLAB_COMPILE_NOTICE=0 silences this)")
 _COMPILE_MESSAGE = ("compiling the {variant} walker's kernels (first run on this numba "
-                    "cache; about 60 s on a 2-core machine, then cached; "
+                    "cache; about 30-60 s on a 2-core machine, then cached; "
                     "WALKERLAB_COMPILE_NOTICE=0 silences this)")
 _GENERATED_STEM = re.compile(r"^(walker|musculo)_(?P<variant>\w+?)_(\w+_)?"
                              r"(equations|kernels|jacobians)$")

@@ -79,7 +79,7 @@ cache_guard.drop_stale_cache()          # before loop.py compiles integrate_core
 
 #: the one line printed when integrate_core compiles (cold or invalidated cache); the wait
 #: measured on the 2-core development machine (README: "First run")
-COMPILE_MESSAGE = ("compiling the integrator (first run on this numba cache; about 60 s on a "
+COMPILE_MESSAGE = ("compiling the integrator (first run on this numba cache; about 1-2 min on a "
                    "2-core machine, then cached; WALKERLAB_COMPILE_NOTICE=0 silences this)")
 compile_notice.watch(lambda f: (f.__module__, f.__qualname__) == (__name__ + ".loop",
                                                                    "integrate_core"),
