@@ -949,8 +949,9 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation,
     direction : {+1, -1}
         Which way along the new branch to go first.
     max_iter : int
-        Newton iterations of the first solve on the new branch (from a predictor off the
-        old one: it may need more than the corrector's ``corrector_max_iter``).
+        Newton iterations of the first solve on the new branch (full Newton, from a
+        predictor off the old one: it may need more than the corrector's
+        ``corrector_max_iter``).
 
     Returns
     -------
@@ -982,8 +983,10 @@ def switch_branch(branch: Branch, bifurcation: Bifurcation,
         w = null @ np.array([-c[1], c[0]])        # in the null plane, orthogonal to t_old
         t_new = w / np.linalg.norm(w)
     t_new = direction * t_new
+    # full Newton for this one solve: its predictor leaves the old branch along the new one,
+    # farther from the solution than a step along a branch, where Broyden updates stall
     prob = _Problem(fmap, branch.parameter, pt.orbit.p, settings.method, settings.grazing,
-                    branch.scale)
+                    branch.scale, quasi_newton=False)
     u, ev, J, _ = prob.correct(pt.u + ds * t_new, t_new, settings.tol, max_iter)
     if np.linalg.norm(u[:-1] - pt.z) < 0.1 * ds:
         raise ContinuationError("branch switching fell back onto the original branch; try a "
