@@ -151,7 +151,9 @@ def _reference(args) -> dict:
         subprocess.run([sys.executable, __file__, "--processes", str(args.processes),
                         "--tolerance", str(args.tolerance), "--out", tmp], env=env, check=False)
         out = json.loads((Path(tmp) / "diagram.json").read_text())
-    return dict(src=str(src), wall_seconds=out["wall_seconds"],
+    commit = subprocess.run(["git", "-C", str(src), "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip() or None
+    return dict(src=str(src), commit=commit, wall_seconds=out["wall_seconds"],
                 summed_seconds=out["summed_seconds"], agree=out["agree"],
                 studies={r["study"]: r["seconds"] for r in out["studies"]})
 
