@@ -106,7 +106,7 @@ class _Listener(_event.Listener):
                 return
 
     def on_end(self, ev):
-        pass
+        """Nothing to announce when a compilation ends (numba's Listener requires the hook)."""
 
 
 _event.register("numba:compile", _Listener())
