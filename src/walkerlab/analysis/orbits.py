@@ -158,8 +158,8 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
         Smallest line-search step fraction before giving up.
     quasi_newton : bool
         Compute the Jacobian in full (a sensitivity integration) only at the start, where a
-        full Newton step fails to reduce the residual, and at the solution (for the
-        multipliers); in between, refine it by Broyden's rank-one updates, so that most
+        step with the updated Jacobian fails to reduce the residual, and at the solution
+        (for the multipliers); in between, refine it by Broyden's rank-one updates, so that most
         iterations cost one plain map evaluation. ``False``: a full Jacobian at every trial
         point (classic damped Newton). Both converge to the same orbit within ``tol``.
     verbose : bool
