@@ -172,7 +172,7 @@ def main(argv=None):
     s0 = w.consistent_discrete(x0)
     T = 2 * rec.period
     model = LambdifiedWalker(w)
-    opts = dict(rtol=RTOL, atol=ATOL, save_steps=False)
+    opts = dict(method="dp5", rtol=RTOL, atol=ATOL, save_steps=False)   # RK45's pair
     wl.integrate(w, x0, T, s0=s0, **opts)                          # warm up
     start = time.perf_counter()
     ours = wl.integrate(w, x0, T, s0=s0, **opts)

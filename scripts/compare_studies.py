@@ -16,7 +16,7 @@ import sys
 
 from walkerbook.studies import MODULES, stored_paths
 
-SKIP = {"_inputs", "_seconds", "_cpu_seconds", "_from_cache", "wall_time"}
+SKIP = {"_inputs", "_seconds", "_cpu_seconds", "_from_cache", "_digest", "wall_time"}
 
 
 def _differences(a, b, where=""):

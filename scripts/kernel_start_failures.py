@@ -33,7 +33,8 @@ def kernel_start_failures(log: str) -> list[str]:
 def main(argv=None) -> int:
     args = sys.argv[1:] if argv is None else argv
     notebooks = kernel_start_failures(Path(args[0]).read_text(errors="replace"))
-    print("\n".join(notebooks))
+    if notebooks:                   # nothing at all otherwise: an empty line would read, in
+        print("\n".join(notebooks))  # scripts/test, as one notebook named "" (the whole repo)
     return 0 if notebooks else 1
 
 

@@ -176,3 +176,12 @@ def test_only_notebooks_whose_kernel_never_started_are_run_again():
     assert kernel_start_failures(_CELL_ERROR + cell) == []
     assert kernel_start_failures(_KERNEL_DIED + _CELL_ERROR + died + "\n" + cell) == []
     assert kernel_start_failures("9 passed in 200 s") == []
+
+
+def test_with_no_notebook_to_run_again_nothing_is_printed(tmp_path, capsys):
+    # scripts/test reads each printed line as a notebook to run again: an empty line would be
+    # one named "", i.e. every notebook of the repository, executed in place
+    log = tmp_path / "nbmake.log"
+    log.write_text(_CELL_ERROR + "FAILED build/book-src/notebooks/03-b.ipynb::03-b.ipynb")
+    assert _load("kernel_start_failures").main([str(log)]) == 1
+    assert capsys.readouterr().out == ""

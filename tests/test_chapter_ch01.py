@@ -206,3 +206,28 @@ def test_fold_distance_exponent_is_a_power_law_fit_of_the_stored_folds(results):
     broken = ch1.SymmetryBreaking(copy.deepcopy(sb.stored))
     broken.stored["perturbed"][0]["folds"] = []
     assert broken.exponent != broken.exponent        # NaN: a delta without a fold
+
+
+def _fold_row(k, folds, gap, event="touchdown_L0", stop="max_points=40 reached"):
+    return dict(k_knee=k, folds=folds, event_gap=gap, nearest_event=event,
+                branch=dict(stop_reason=stop))
+
+
+@pytest.mark.parametrize("rows, climbs, near, stall", [
+    # stiff knees with climbing folds; soft ones end at touchdowns (stopped short: < 1 µs)
+    ([_fold_row(5000, [0.078], 1e-2), _fold_row(3000, [0.083], 1e-2),
+      _fold_row(1500, [], 4e-5), _fold_row(1000, [], 2e-11, stop="step size below ds_min")],
+     True, True, False),
+    ([_fold_row(5000, [0.078], 1e-2), _fold_row(3000, [0.083], 1e-2),
+      _fold_row(1000, [], 2e-11, stop="step size below ds_min")], True, True, True),
+    # a short stop 1e-5 s from the touchdown, or at another event, or a fold that falls
+    ([_fold_row(5000, [0.078], 1e-2), _fold_row(3000, [0.083], 1e-2),
+      _fold_row(1000, [], 1e-5, stop="step size below ds_min")], True, False, False),
+    ([_fold_row(5000, [0.078], 1e-2), _fold_row(3000, [0.083], 1e-2),
+      _fold_row(1000, [], 2e-11, event="knee_lock_L")], True, False, False),
+    ([_fold_row(5000, [0.083], 1e-2), _fold_row(3000, [0.078], 1e-2),
+      _fold_row(1000, [], 2e-11)], False, True, True),
+])
+def test_fold_against_knee_tells_how_the_foldless_branches_end(rows, climbs, near, stall):
+    fk = ch1.FoldAgainstKnee(rows, [])
+    assert (fk.climbs, fk.end_near_switch, fk.stall_at_switch) == (climbs, near, stall)

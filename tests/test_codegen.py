@@ -26,3 +26,19 @@ def test_generated_function_evaluates_the_expressions(tmp_path, monkeypatch):
     load_cached_module("cg_test", "key-2", build)
     assert calls == [1, 1]                                 # a new key: generated again
     assert len(list(tmp_path.glob("cg_test_*.py"))) == 2
+
+
+def test_an_edited_generated_module_is_refused_with_its_file_named(tmp_path, monkeypatch):
+    import pytest
+
+    from walkerlab.errors import ModelError
+    monkeypatch.setenv("WALKERLAB_GENERATED_DIR", str(tmp_path))
+    source = generate_source([], "an empty module", {"N": 3})
+    load_cached_module("cg_edit", "key", lambda: source)
+    (path,) = tmp_path.glob("cg_edit_*.py")
+    assert path.read_text().startswith("# walkerlab-source-sha256: ")
+    path.write_text(path.read_text().replace("N = 3", "N = 4"))
+    monkeypatch.delitem(__import__("sys").modules, path.stem)      # a new process
+    with pytest.raises(ModelError, match="does not match its digest") as info:
+        load_cached_module("cg_edit", "key", lambda: source)
+    assert str(path) in str(info.value)

@@ -84,6 +84,4 @@ def test_the_engine_cache_is_stamped_with_all_the_engine_sources():
 
 def test_the_engine_finite_difference_step_is_walkerlab_numerics_step():
     eps = np.finfo(float).eps
-    assert fd.FD_REL == np.cbrt(eps)
-    # numerics.FD_REL is eps ** (1/3), which rounds 4 ulps higher
-    assert abs(fd.FD_REL - numerics.FD_REL) <= 4 * np.spacing(fd.FD_REL)
+    assert fd.FD_REL == np.cbrt(eps) == numerics.FD_REL

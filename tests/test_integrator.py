@@ -459,7 +459,7 @@ def test_bad_inputs_raise_model_errors(garcia):
         wl.integrate(garcia, [0.2, -0.2, 0.4, 0.0], (1.0, 0.5))
     with pytest.raises(wl.ModelError, match="no event 'touchdown'"):
         wl.integrate(garcia, [0.2, -0.2, 0.4, 0.0], 1.0, terminal="touchdown")
-    with pytest.raises(ValueError, match="unknown method"):
+    with pytest.raises(wl.ModelError, match="method must be 'dop853' or 'dp5'"):
         wl.integrate(garcia, [0.2, -0.2, 0.4, 0.0], 1.0, method="rk4")
 
 
@@ -586,7 +586,7 @@ def test_options_are_one_value_merged_over_the_models_own_defaults(garcia, garci
     ({"rtol": -1.0}, "rtol and atol must be positive"), ({"samples": 0}, "samples must be"),
     ({"event_tol": float("nan")}, "event_tol must be finite"),
     ({"zeno_dt": -1.0}, "zeno_dt must be finite and >= 0"), ({"max_step": 0.0}, "max_step"),
-    ({"max_events": 0}, "max_events must be >= 1")])
+    ({"max_events": 0}, "max_events must be an integer >= 1")])
 def test_options_out_of_range_are_refused_with_their_name(bad, match):
     with pytest.raises(wl.ModelError, match=match):
         wl.IntegratorOptions(**bad)

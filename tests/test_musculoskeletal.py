@@ -2,8 +2,8 @@
 torso offset) and the musculoskeletal walker built from the passive walkers' kernels."""
 
 import hashlib
-from dataclasses import replace
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -57,6 +57,17 @@ def test_ce_velocity_balances_the_forces(act_fl, d):
     x = mus.ce_velocity(act_fl, d, BETA, K_, N_)
     resid = act_fl * mus.force_velocity(x, K_, N_) + BETA * x + d
     assert abs(resid) < 1e-12
+
+
+@pytest.mark.parametrize("act_fl, d", [(0.0, -130410573630510.22), (0.0, -1e8), (0.2, -1e6),
+                                       (0.0, 1e8), (1.0, 1e-300), (0.0, -1e-300)])
+def test_ce_velocity_is_finite_and_balances_far_out(act_fl, d):
+    # a DOP853 trial step of the muscle walker reached d = -1.3e14 (a tendon 1e14 F_max),
+    # where the lengthening root's usual form cancelled to 0/0 (a ZeroDivisionError)
+    x = mus.ce_velocity(act_fl, d, BETA, K_, N_)
+    assert math.isfinite(x)
+    resid = act_fl * mus.force_velocity(x, K_, N_) + BETA * x + d
+    assert abs(resid) <= 1e-12 * max(1.0, abs(d))
 
 
 def test_isometric_force_is_F_max_at_full_activation():

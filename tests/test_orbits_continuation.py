@@ -105,6 +105,27 @@ def test_map_bifurcations_are_detected_and_located(kind, step, start, p0, where)
     assert abs(found[0].parameter - where) < 1e-7
 
 
+def test_stop_at_ends_the_branch_at_its_first_flip_located_as_without_it():
+    fmap = _map(lambda z, p: p[0] * z * (1 - z), 1, {"mu": 2.8})
+    alg = wl.PseudoArclength(ds=0.02, ds_max=0.05)
+    full = wl.continuation(fmap, [0.6], "mu", alg,
+                           wl.ContinuationSettings(bounds=(-1.0, 3.3), progress=False))
+    short = wl.continuation(fmap, [0.6], "mu", alg,
+                            wl.ContinuationSettings(bounds=(-1.0, 3.3), progress=False,
+                                                    stop_at="flip"))
+    assert "stopped at the first flip (stop_at)" in short.stop_reason
+    assert full.parameter_values.max() > 3.25 > short.parameter_values.max() > 3.0
+    assert len(short.bifurcations) == 1
+    assert short.bifurcations[0].parameter == full.of_kind("flip")[0].parameter
+
+
+def test_continuation_refuses_bounds_that_exclude_the_start():
+    fmap = _map(lambda z, p: p[0] * z * (1 - z), 1, {"mu": 2.8})
+    with pytest.raises(wl.ModelError, match=r"mu=2.8 lies outside the bounds \(3.0, 3.3\)"):
+        wl.continuation(fmap, [0.6], "mu", wl.PseudoArclength(ds=0.02),
+                        wl.ContinuationSettings(bounds=(3.0, 3.3), progress=False))
+
+
 def test_pitchfork_branch_switching_finds_the_two_new_branches():
     fmap = _map(lambda z, p: (1 + p[0]) * z - z ** 3, 1, {"mu": -0.2})
     settings = wl.ContinuationSettings(bounds=(-1, 0.5), progress=False)
@@ -221,6 +242,9 @@ def test_a_mapping_p_changes_only_its_entries_of_the_start_orbits_parameters():
     (lambda: wl.ContinuationSettings(tol=0.0), "tol must be a positive"),
     (lambda: wl.ContinuationSettings(method="spline"), "method must be 'analytic' or 'fd'"),
     (lambda: wl.Natural([]), "values is empty"),
+    (lambda: wl.ContinuationSettings(detect=("fold",), stop_at=("flip",)),
+     "stop_at names 'flip', which is not detected"),
+    (lambda: wl.ContinuationSettings(stop_at="grazing"), "stop_at names 'grazing'"),
 ])
 def test_continuation_values_refuse_what_cannot_work(make, match):
     with pytest.raises(wl.ModelError, match=match):

@@ -30,11 +30,13 @@ def test_coordinates_round_trip_and_the_swing_foot_anchors_are_dead(half):
     p = (0.5, 0.0)
     x = fmap.full_state(z, p)
     assert np.max(np.abs(fmap.coordinates_of(x, p) - z)) < 1e-14
-    # the map ignores the left (swing) foot's anchors: moving them changes nothing
+    # the map ignores the left (swing) foot's anchors: moving them changes nothing beyond
+    # the integration's own accuracy (they enter the error norm's scale, so the steps
+    # differ: 3e-12 with the walkers' DOP853 at rtol 1e-9, below 1e-12 with Dormand-Prince 5(4))
     other = FootWidthMap(fmap.walker, x + np.where(
         np.isin(np.arange(x.size), [fmap.walker.anchor_index("L", j) + c for j in range(2)
                                     for c in range(2)]), 0.3, 0.0))
-    assert np.max(np.abs(other(z, p) - fmap(z, p))) < 1e-12
+    assert np.max(np.abs(other(z, p) - fmap(z, p))) < 1e-10
 
 
 def test_the_sagittal_reflection_is_a_symmetry_and_the_mirror_flips_the_heading(half):

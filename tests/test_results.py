@@ -7,7 +7,7 @@ import pytest
 
 from walkerlab.errors import WalkerlabError
 from walkerlab.analysis.orbits import multipliers_of
-from walkerbook.cache import cache_path, cached
+from walkerbook.cache import StoredResultError, cache_path, cached
 from walkerlab.io import stored_complex, to_jsonable
 
 
@@ -44,6 +44,44 @@ def test_corrupt_cache_file_raises_a_clear_error(tmp_path, monkeypatch):
     path.write_text("{not json")
     with pytest.raises(WalkerlabError, match="WALKERLAB_RECOMPUTE=broken"):
         cached("broken", {}, lambda: {}, folder=tmp_path)
+
+
+def _store_one(tmp_path, inputs=None):
+    inputs = {"x": 1} if inputs is None else inputs
+    cached("study", inputs, lambda: {"value": [0.5, float("nan")], "c": 1 + 2j},
+           folder=tmp_path)
+    return cache_path("study", inputs, tmp_path)
+
+
+def test_a_stored_result_is_read_back_through_its_digest(tmp_path, monkeypatch):
+    monkeypatch.delenv("WALKERLAB_RECOMPUTE", raising=False)
+    path = _store_one(tmp_path)
+    assert len(json.loads(path.read_text())["_digest"]) == 64
+    again = cached("study", {"x": 1}, lambda: pytest.fail("recomputed"), folder=tmp_path)
+    assert again["_from_cache"] and again["value"][0] == 0.5 and np.isnan(again["value"][1])
+
+
+@pytest.mark.parametrize("damage, match", [
+    (lambda d: {**d, "value": [0.25, d["value"][1]]}, "does not match its digest"),
+    (lambda d: {}, "has no content digest"),
+    (lambda d: {k: v for k, v in d.items() if k != "_digest"}, "has no content digest"),
+])
+def test_an_edited_or_emptied_stored_result_is_refused(tmp_path, monkeypatch, damage, match):
+    monkeypatch.delenv("WALKERLAB_RECOMPUTE", raising=False)
+    path = _store_one(tmp_path)
+    path.write_text(json.dumps(damage(json.loads(path.read_text()))))
+    with pytest.raises(StoredResultError, match=match) as info:
+        cached("study", {"x": 1}, lambda: pytest.fail("recomputed"), folder=tmp_path)
+    assert str(path) in str(info.value) and "--compute study" in str(info.value)
+
+
+def test_a_stored_result_under_another_inputs_name_is_refused(tmp_path, monkeypatch):
+    monkeypatch.delenv("WALKERLAB_RECOMPUTE", raising=False)
+    path = _store_one(tmp_path)
+    other = cache_path("study", {"x": 2}, tmp_path)
+    other.write_text(path.read_text())                  # copied: right digest, wrong inputs
+    with pytest.raises(StoredResultError, match="records other inputs"):
+        cached("study", {"x": 2}, lambda: pytest.fail("recomputed"), folder=tmp_path)
 
 
 def test_stored_complex_reads_back_what_to_jsonable_writes():

@@ -143,9 +143,124 @@ def test_failing_points_are_reported_with_their_parameters(tmp_path):
     assert partial.failed.tolist() == [a in (2, 5) for a in range(8)]
     rec = sweep(sometimes_failing, pts, executor="serial", chunk_size=3, store=tmp_path,
                 on_error="record", progress=False)
-    assert rec.computed == 0                           # failures are stored too
+    assert rec.computed == 2                           # only the failed points run again
     assert np.isnan(rec["value"][2]) and rec["value"][3] == 9.0
     assert [e["index"] for e in rec.errors] == [2, 5]
+
+
+def failing_while_marked(a, marker):
+    import os
+    if a == 1 and os.path.exists(marker):
+        raise RuntimeError("the marker is there")
+    return a + 0.5
+
+
+def test_a_failed_point_is_run_again_and_its_success_replaces_the_failure(tmp_path):
+    marker = tmp_path / "marker"
+    marker.write_text("x")
+    pts = [{"a": a} for a in range(3)]
+    kw = dict(kwargs={"marker": str(marker)}, executor="serial", store=tmp_path / "s",
+              progress=False)
+    first = sweep(failing_while_marked, pts, on_error="record", **kw)
+    assert first.failed.tolist() == [False, True, False]
+    marker.unlink()
+    second = sweep(failing_while_marked, pts, **kw)
+    assert second.computed == 1 and not second.failed.any()
+    assert second["value"].tolist() == [0.5, 1.5, 2.5]
+    third = sweep(failing_while_marked, pts, **kw)     # the success is what is stored now
+    assert third.computed == 0 and third["value"].tolist() == [0.5, 1.5, 2.5]
+
+
+def later_keys(a):
+    return {"x": a} if a < 2 else {"x": a, "y": 10.0 * a}
+
+
+def returns_none(a):
+    return None if a == 1 else a
+
+
+def returns_text(a):
+    return {"x": a, "label": "tall"} if a == 1 else {"x": a, "label": 0.0}
+
+
+def test_outputs_that_first_appear_at_a_later_point_are_kept():
+    res = sweep(later_keys, [{"a": a} for a in range(4)], executor="serial", progress=False)
+    assert res["x"].tolist() == [0, 1, 2, 3]
+    assert np.isnan(res["y"][:2]).all() and res["y"][2:].tolist() == [20.0, 30.0]
+
+
+@pytest.mark.parametrize("fn, what", [(returns_none, "returned None for output 'value'"),
+                                      (returns_text, "returned 'tall' for output 'label'")])
+def test_a_value_that_is_not_a_number_is_a_failed_point(fn, what):
+    res = sweep(fn, [{"a": a} for a in range(3)], executor="serial", on_error="record",
+                progress=False)
+    assert res.failed.any()
+    assert what in res.errors[0]["error"] and "not a number" in res.errors[0]["error"]
+
+
+def test_an_edited_chunk_is_refused_with_its_file_named(tmp_path):
+    pts = [{"a": a} for a in range(3)]
+    sweep(later_keys, pts, executor="serial", store=tmp_path, progress=False)
+    (folder,) = [p for p in tmp_path.iterdir() if p.is_dir()]
+    chunk = next(folder.glob("chunk-*.json"))
+    data = json.loads(chunk.read_text())
+    data["rows"][0][1]["x"] = 7.0                      # an edited value, digest kept
+    chunk.write_text(json.dumps(data))
+    with pytest.raises(wl.SweepError, match=r"does not match its digest.*delete it") as info:
+        sweep(later_keys, pts, executor="serial", store=tmp_path, progress=False)
+    assert str(chunk) in str(info.value)
+    chunk.write_text(json.dumps({"rows": data["rows"]}))          # no digest at all
+    with pytest.raises(wl.SweepError, match="has no digest"):
+        sweep(later_keys, pts, executor="serial", store=tmp_path, progress=False)
+
+
+@pytest.mark.parametrize("option", [dict(chunk_size=0), dict(chunk_size=-1),
+                                    dict(chunk_size=2.5), dict(workers=0)])
+def test_chunk_size_and_workers_must_be_positive_integers(option):
+    with pytest.raises(wl.ModelError, match="must be None .automatic. or an integer >= 1"):
+        sweep(later_keys, [{"a": 1}], executor="serial", **option)
+
+
+ORPHAN_SCRIPT = """
+import sys, time
+from walkerlab.sweep import sweep
+
+def slow(a):
+    time.sleep(60)
+    return a
+
+if __name__ == "__main__":
+    sweep(slow, [{"a": a} for a in range(4)], executor="processes", workers=2,
+          progress=False)
+"""
+
+
+def test_workers_end_when_the_sweep_process_is_killed(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+    script = tmp_path / "orphan.py"
+    script.write_text(ORPHAN_SCRIPT)
+    parent = subprocess.Popen([sys.executable, str(script)], cwd=tmp_path)
+    try:
+        deadline = time.monotonic() + 60
+        workers = []
+        while time.monotonic() < deadline and len(workers) < 1:
+            time.sleep(0.5)
+            workers = [c for c in psutil.Process(parent.pid).children(recursive=True)
+                       if "spawn_main" in " ".join(c.cmdline())]
+        assert workers, "no worker process started"
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait()
+        gone, alive = psutil.wait_procs(workers, timeout=15)
+        assert not alive, f"workers left running: {[p.pid for p in alive]}"
+    finally:
+        for proc in psutil.Process().children(recursive=True):
+            proc.kill()
 
 
 def test_a_corrupt_chunk_says_what_to_do(tmp_path):

@@ -8,10 +8,16 @@ comma-separated list of names) to recompute and overwrite, or ``WALKERLAB_STORED
 raise instead of computing a result that is not stored (so that a book build or a notebook run
 never starts an hour-long study by accident); the README lists each cached result with its
 command.
+
+Each stored file carries ``_digest``, the SHA-256 of its content (everything else in it, the
+recorded inputs included) in canonical JSON. A file is used only when that digest matches
+and its recorded ``_inputs`` are the inputs asked for; an edited, truncated or misplaced
+file raises :class:`StoredResultError` naming it and the command that computes it again.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import time
@@ -23,10 +29,45 @@ from walkerlab.io import digest, to_jsonable, write_json_atomic
 
 from .paths import checkout_dir
 
-__all__ = ["cached", "cache_path", "CACHE_DIR"]
+__all__ = ["cached", "cache_path", "content_digest", "StoredResultError", "CACHE_DIR"]
 
 #: the stored results of the book's studies (the checkout's ``data/cache``)
 CACHE_DIR = checkout_dir() / "data" / "cache"
+
+
+class StoredResultError(WalkerlabError):
+    """A stored result that cannot be trusted: unreadable, not matching its digest, or
+    recorded for other inputs than its file name says."""
+
+
+def content_digest(data: dict) -> str:
+    """SHA-256 (hex) of ``data`` without its ``_digest`` and ``_from_cache`` entries, in
+    canonical JSON (sorted keys, no spaces): the same before writing and after reading,
+    since JSON keeps every float exactly."""
+    body = {k: v for k, v in data.items() if k not in ("_digest", "_from_cache")}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _verified(path: Path, name: str, inputs: dict) -> dict:
+    """The stored result at ``path``, checked against its digest and the asked inputs."""
+    again = (f"delete it and compute it again with python -m walkerbook.studies --compute "
+             f"{name} (or set WALKERLAB_RECOMPUTE={name})")
+    try:
+        data = json.loads(path.read_text("utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise StoredResultError(f"stored result {path} is unreadable ({exc}); {again}") from exc
+    if not isinstance(data, dict) or "_digest" not in data:
+        raise StoredResultError(f"stored result {path} has no content digest (_digest): it "
+                                f"was not written by this code, or was edited; {again}")
+    if content_digest(data) != data["_digest"]:
+        raise StoredResultError(f"stored result {path} does not match its digest: it was "
+                                f"edited or damaged; {again}")
+    asked = json.dumps(to_jsonable(inputs), sort_keys=True)
+    if json.dumps(data.get("_inputs"), sort_keys=True) != asked:
+        raise StoredResultError(f"stored result {path} records other inputs than its name "
+                                f"says (copied or renamed from another study?); {again}")
+    return data
 
 
 def cache_path(name: str, inputs: dict, folder=None) -> Path:
@@ -58,8 +99,15 @@ def cached(name: str, inputs: dict, compute: Callable[[], dict], *, folder=None)
     -------
     dict
         The result, with ``_inputs``, ``_seconds`` (wall time of the computation),
-        ``_cpu_seconds`` (its CPU time: the fair figure when the machine was shared) and
-        ``_from_cache`` added.
+        ``_cpu_seconds`` (its CPU time: the fair figure when the machine was shared),
+        ``_digest`` (see the module docstring) and ``_from_cache`` added.
+
+    Raises
+    ------
+    StoredResultError
+        A stored file that is unreadable, does not match its digest, or records other inputs.
+    WalkerlabError
+        With ``WALKERLAB_STORED_ONLY=1``, when the result is not stored.
     """
     path = cache_path(name, inputs, folder)
     if not path.is_file() and os.environ.get("WALKERLAB_STORED_ONLY") == "1":
@@ -67,11 +115,7 @@ def cached(name: str, inputs: dict, compute: Callable[[], dict], *, folder=None)
                              "it with python -m walkerbook.studies.<chapter> " + name
                              + ", or unset WALKERLAB_STORED_ONLY to compute it here")
     if path.is_file() and not _recompute(name):
-        try:
-            data = json.loads(path.read_text("utf-8"))
-        except json.JSONDecodeError as exc:
-            raise WalkerlabError(f"cached result {path} is corrupt ({exc}); delete it or set "
-                                 f"WALKERLAB_RECOMPUTE={name}") from exc
+        data = _verified(path, name, inputs)
         data["_from_cache"] = True
         return data
     start, cpu = time.perf_counter(), time.process_time()
@@ -79,6 +123,7 @@ def cached(name: str, inputs: dict, compute: Callable[[], dict], *, folder=None)
     data["_inputs"] = to_jsonable(inputs)
     data["_seconds"] = time.perf_counter() - start
     data["_cpu_seconds"] = time.process_time() - cpu
+    data["_digest"] = content_digest(data)
     write_json_atomic(path, data)
     data["_from_cache"] = False
     return data

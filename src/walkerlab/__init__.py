@@ -27,7 +27,8 @@ from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreMan
                        stroboscopic_samples, switch_branch, taylor_coefficients)
 from .errors import (ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
-                     SectionError, StepSizeError, WalkerlabError, ZenoError)
+                     SectionError, StepSizeError, WalkerlabError, ZenoError,
+                     MotionEndedError)
 from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Integrator, IntegratorOptions,
                      Parameter, Trajectory, integrate)
 from .hybrid import kernels
@@ -42,7 +43,7 @@ __all__ = [
     "Integrator", "IntegratorOptions", "LineFit", "LyapunovSpectrum", "Map", "MapEvaluation",
     "MaxStepsError", "ModelError", "Natural", "NaturalBranch", "NonFiniteStateError",
     "Parameter", "PeriodicOrbit", "PoincareMap", "PowerLawFit", "PseudoArclength",
-    "RationalApproximation", "SectionError", "StepAcross", "StepSizeError", "SweepError",
+    "RationalApproximation", "MotionEndedError", "SectionError", "StepAcross", "StepSizeError", "SweepError",
     "Trajectory", "WalkerlabError", "ZenoError", "centre_manifold", "closest_rational",
     "continuation", "contraction_rate", "control", "correction_order", "errors",
     "find_periodic_orbit", "fit_invariant_curve", "fit_rotation_curve", "integrate",

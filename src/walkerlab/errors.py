@@ -56,6 +56,11 @@ class SectionError(IntegrationError):
     """A Poincaré section was not reached (the orbit fell, or left the section's domain)."""
 
 
+class MotionEndedError(SectionError):
+    """Before it reached the section the motion reached an event that ends it (an event
+    declared with ``ends_motion=True``, such as the simplest walker's fall)."""
+
+
 class ConvergenceError(WalkerlabError, RuntimeError):
     """Newton's method (or another iteration) did not converge.
 

@@ -8,11 +8,19 @@ import numpy as np
 
 from .errors import ModelError
 
-__all__ = ["FD_REL", "central_difference"]
+__all__ = ["FD_REL", "broyden_update", "central_difference"]
 
 #: Relative step of central differences: the cube root of machine epsilon, which balances
-#: truncation (O(h²)) against rounding (O(ε/h)) errors; about 1e-10 relative accuracy.
-FD_REL = float(np.finfo(float).eps ** (1.0 / 3.0))
+#: truncation (O(h²)) against rounding (O(ε/h)) errors; about 1e-10 relative accuracy. The
+#: engine's compiled finite differences use the same number (``engine/fd.py`` holds a copy).
+FD_REL = float(np.cbrt(np.finfo(float).eps))
+
+
+def broyden_update(J: np.ndarray, dx: np.ndarray, df: np.ndarray) -> np.ndarray:
+    """Broyden's ("good") rank-one update of a Jacobian estimate: the ``J'`` nearest to ``J``
+    (Frobenius norm) with ``J' dx = df``, for a step ``dx`` that changed the function by
+    ``df``. Returns a new array."""
+    return J + np.outer(df - J @ dx, dx) / (dx @ dx)
 
 
 def central_difference(fun: Callable[[np.ndarray], np.ndarray], v, *,

@@ -27,6 +27,7 @@ cluster whose machines have caches of their own, this helps the first machine on
 from __future__ import annotations
 
 import faulthandler
+import hashlib
 import inspect
 import itertools
 import json
@@ -148,9 +149,28 @@ def _run_chunk(payload: bytes, indices: list, points: list, kwargs: dict) -> lis
 
 
 def _as_outputs(value) -> dict:
-    if isinstance(value, Mapping):
-        return dict(value)
-    return {"value": value}
+    """The function's value as ``{output name: float array}``; a ValueError for anything that
+    is not a number, an array of numbers, or a dict of them (None, text, objects)."""
+    outputs = dict(value) if isinstance(value, Mapping) else {"value": value}
+    if not outputs:
+        raise ValueError("the function returned an empty dict: no outputs")
+    for key, v in outputs.items():
+        try:
+            arr = np.asarray(v, dtype=np.float64)
+        except (TypeError, ValueError):
+            arr = None
+        if v is None or isinstance(v, (str, bytes)) or arr is None:
+            raise ValueError(f"the function returned {v!r} for output {key!r}: not a number or "
+                             "an array of numbers (return a number, an array, or a dict of "
+                             "them)")
+        outputs[key] = arr
+    return outputs
+
+
+def _rows_digest(rows: list) -> str:
+    """SHA-256 of a chunk's rows in canonical JSON (the check of a stored chunk)."""
+    text = json.dumps(rows, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 class _Store:
@@ -159,26 +179,40 @@ class _Store:
     def __init__(self, folder: Path | None):
         self.folder = folder
 
-    def load(self) -> dict:
-        done = {}
+    def load(self) -> tuple[dict, dict]:
+        """The stored points: ``(done, failed)``, each index -> (value, error). A point that
+        failed in one chunk and succeeded in a later rerun counts as done; ``failed`` holds
+        the points that never succeeded (a new run retries them)."""
+        done, failed = {}, {}
         if self.folder is None or not self.folder.is_dir():
-            return done
+            return done, failed
         for path in sorted(self.folder.glob("chunk-*.json")):
+            hint = ("delete it and run the sweep again (only that chunk's points are "
+                    "recomputed)")
             try:
-                rows = json.loads(path.read_text("utf-8"))["rows"]
-            except (json.JSONDecodeError, KeyError) as exc:
-                raise SweepError(f"stored chunk {path} is unreadable ({exc}); delete it and "
-                                 "run the sweep again (only that chunk is recomputed)") from exc
+                data = json.loads(path.read_text("utf-8"))
+                rows = data["rows"]
+            except (json.JSONDecodeError, KeyError, TypeError) as exc:
+                raise SweepError(f"stored chunk {path} is unreadable ({exc}); {hint}") from exc
+            stored = data.get("digest")
+            if stored is None:
+                raise SweepError(f"stored chunk {path} has no digest (an older walkerlab wrote "
+                                 f"it, or it was edited); {hint}")
+            if _rows_digest(rows) != stored:
+                raise SweepError(f"stored chunk {path} does not match its digest (it was "
+                                 f"edited or damaged); {hint}")
             for i, value, error in rows:
-                done[int(i)] = (value, error)
-        return done
+                (failed if error else done)[int(i)] = (value, error)
+        for i in done:
+            failed.pop(i, None)
+        return done, failed
 
     def save(self, rows: list) -> None:
         if self.folder is None:
             return
         first, last = rows[0][0], rows[-1][0]
-        write_json_atomic(self.folder / f"chunk-{first:07d}-{last:07d}.json", {"rows": rows},
-                          indent=None)
+        write_json_atomic(self.folder / f"chunk-{first:07d}-{last:07d}.json",
+                          {"rows": rows, "digest": _rows_digest(rows)}, indent=None)
 
 
 def _executor(executor, workers):
@@ -192,10 +226,9 @@ def _executor(executor, workers):
     if executor == "processes":
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor, as_completed
-        # faulthandler: a crash of compiled code in a worker prints its Python stack
         pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
                                    mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=faulthandler.enable)
+                                   initializer=_worker_start, initargs=(os.getpid(),))
         return pool.submit, as_completed, lambda: pool.shutdown(cancel_futures=True)
     try:
         import distributed
@@ -265,10 +298,30 @@ def sweep(fn: Callable[..., Any], points, *, kwargs: Mapping | None = None,
     SweepError
         Some points failed (``on_error="raise"``), or every point failed.
     ModelError
-        Bad arguments (no points, unknown executor, unknown ``on_error``).
+        Bad arguments (no points, unknown executor, unknown ``on_error``, a ``chunk_size``
+        or ``workers`` that is not a positive integer).
+
+    Notes
+    -----
+    A function value that is not a number, an array of numbers or a dict of them (``None``,
+    text) makes that point a failed one, with the reason. Failed points are stored with their
+    error and run again by the next call with the same ``store``; a point's outputs may
+    differ in their keys (an output a point does not return is NaN there). Each stored chunk
+    carries a SHA-256 digest of its rows; a chunk that does not match it (edited or damaged)
+    raises :class:`SweepError` naming the file.
+
+    With ``executor="processes"`` the workers are started with ``spawn``: they import the
+    calling script's main module, so a script (not a notebook) must call :func:`sweep`
+    under ``if __name__ == "__main__":``. A worker ends when the process that started it
+    is gone.
     """
     if on_error not in ("raise", "record"):
         raise ModelError(f"on_error must be 'raise' or 'record', not {on_error!r}")
+    for label, value in (("chunk_size", chunk_size), ("workers", workers)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                                  or value < 1):
+            raise ModelError(f"{label} must be None (automatic) or an integer >= 1, got "
+                             f"{value!r}")
     shape = points.shape if isinstance(points, Grid) else None
     raw = list(points.points if isinstance(points, Grid) else points)
     if not raw:
@@ -289,7 +342,7 @@ def sweep(fn: Callable[..., Any], points, *, kwargs: Mapping | None = None,
                           to_jsonable(dict(name=name, n_points=len(pts), **key)))
     st = _Store(folder)
     report = Progress(f"sweep {name}", progress)
-    done = st.load()
+    done, retry = st.load()
     todo = [i for i in range(len(pts)) if i not in done]
     n = len(pts)
     size = chunk_size or max(1, math.ceil(n / 64))
@@ -320,8 +373,9 @@ def sweep(fn: Callable[..., Any], points, *, kwargs: Mapping | None = None,
                f"{sum(1 for v in done.values() if v[1])} failed, about {left:.0f} s left",
                force=finished == n_chunks)
 
-    if len(done):
-        report(f"{len(done)} of {n} points read from {folder}", force=True)
+    if len(done) or retry:
+        again = f"; {len(retry)} that failed before run again" if retry else ""
+        report(f"{len(done)} of {n} points read from {folder}{again}", force=True)
     if runner is None:
         for idx in chunks:
             record(_run_chunk(payload, idx, [pts[i] for i in idx], kwargs))
@@ -359,6 +413,23 @@ def sweep(fn: Callable[..., Any], points, *, kwargs: Mapping | None = None,
     return result
 
 
+def _worker_start(parent: int) -> None:
+    """Set up a worker process: faulthandler (a crash of compiled code prints its Python
+    stack), and a watchdog thread that ends the worker when its parent is gone (a killed
+    sweep would otherwise leave workers behind, waiting for tasks that never come)."""
+    import threading
+    import time
+
+    faulthandler.enable()
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="walkerlab-parent-watch", daemon=True).start()
+
+
 def _keep_finished(futures: dict, record: Callable, done: dict) -> None:
     """After a chunk's task failed: record (and store) every chunk that finished meanwhile
     and has not been recorded, and cancel the rest, so that nothing computed is lost."""
@@ -391,7 +462,10 @@ def _worker_failure(exc, idx, done, n_todo, pts, shape, folder, name) -> SweepEr
     result.computed = n_todo - (len(pts) - len(done))
     return SweepError(f"the worker pool of sweep {name!r} failed (first reported for points "
                       f"{idx[0]}-{idx[-1]}: {type(exc).__name__}: {exc}); {len(done)} of "
-                      f"{len(pts)} points had finished{where}", result)
+                      f"{len(pts)} points had finished{where}. If no point had started and "
+                      "this runs from a script, call the sweep under "
+                      "`if __name__ == \"__main__\":` (worker processes import the "
+                      "script), or use executor='serial'", result)
 
 
 def _assemble(pts, done, shape, folder) -> SweepResult:
@@ -400,18 +474,22 @@ def _assemble(pts, done, shape, folder) -> SweepResult:
     errors = [dict(index=i, point=pts[i], error=done[i][1]) for i in range(n) if failed[i]]
     values = {}
     good = [i for i in range(n) if not failed[i]]
-    if good:
-        keys = list(done[good[0]][0])
-        for k in keys:
-            template = np.asarray(done[good[0]][0][k], dtype=float)
-            arr = np.full((n,) + template.shape, np.nan)
-            for i in good:
-                v = np.asarray(done[i][0][k], dtype=float)
-                if v.shape != template.shape:
-                    raise SweepError(f"output {k!r} has shape {v.shape} at point {i} "
-                                     f"{pts[i]} but {template.shape} at point {good[0]}; "
-                                     "a sweep function must return the same shapes everywhere")
-                arr[i] = v
-            values[k] = arr
+    # every output any point returned, in the order they first appear; NaN where a point
+    # did not return it
+    keys = list(dict.fromkeys(k for i in good for k in done[i][0]))
+    for k in keys:
+        first = next(i for i in good if k in done[i][0])
+        template = np.asarray(done[first][0][k], dtype=float)
+        arr = np.full((n,) + template.shape, np.nan)
+        for i in good:
+            if k not in done[i][0]:
+                continue
+            v = np.asarray(done[i][0][k], dtype=float)
+            if v.shape != template.shape:
+                raise SweepError(f"output {k!r} has shape {v.shape} at point {i} "
+                                 f"{pts[i]} but {template.shape} at point {first}; "
+                                 "a sweep function must return the same shapes everywhere")
+            arr[i] = v
+        values[k] = arr
     return SweepResult(points=pts, values=values, failed=failed, errors=errors, shape=shape,
                        store=folder)

@@ -245,6 +245,18 @@ class FoldAgainstKnee:
                 and bool(np.all(np.diff([r["folds"][0] for r in w]) > 0)))
 
     @property
+    def end_near_switch(self) -> bool:
+        """Every branch without a fold ends with a touchdown within 0.1 ms of the section at
+        its last gait, and those whose continuation stopped short (the step below its
+        minimum) within 1e-6 s."""
+        return bool(self.without) and all(
+            r["event_gap"] is not None and r["event_gap"] < 1e-4
+            and r["nearest_event"].startswith("touchdown")
+            and (r["event_gap"] < 1e-6
+                 or not r["branch"]["stop_reason"].startswith("step size below ds_min"))
+            for r in self.without)
+
+    @property
     def stall_at_switch(self) -> bool:
         """Every branch without a fold stops where its section coincides with a touchdown
         (within 1e-6 s)."""

@@ -79,7 +79,7 @@ def limping_branch(max_points: int = 30, parameters: dict | None = None,
     _, half, orbit = _symmetric_start(parameters)
     down = continuation(half, orbit, "gamma", BRANCH,
                         ContinuationSettings(bounds=(0.03, 0.09), max_points=down_points,
-                                             progress=False), direction=-1)
+                                             progress=False, stop_at=("flip",)), direction=-1)
     flips = down.of_kind("flip")
     if not flips:
         return dict(found=False, reason=f"no half-map flip on the symmetric branch down to "

@@ -38,6 +38,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from ..errors import ContinuationError, ConvergenceError, IntegrationError, ModelError
+from ..numerics import broyden_update
 from ..progress import Progress
 from .maps import Map, MapEvaluation
 from .orbits import PeriodicOrbit, find_periodic_orbit, orbit_from_evaluation
@@ -220,12 +221,17 @@ class ContinuationSettings:
     progress : bool, "all" or callable
         Print a line at most every 5 s (``True``), every point (``"all"``), or pass lines
         to a callable.
+    stop_at : sequence of str
+        Stop the branch at the first bifurcation of one of these kinds (each one of
+        ``detect``, or ``"grazing"`` with ``grazing`` given), once it is detected and
+        located: for a branch that is only wanted up to, say, its first flip.
 
     Raises
     ------
     ModelError
         For bounds that are not increasing, a non-positive ``max_points`` or ``tol``, an
-        unknown or repeated test in ``detect``, or an unknown ``method``.
+        unknown or repeated test in ``detect``, an unknown ``method``, or a ``stop_at`` kind
+        that is not detected.
 
     Notes
     -----
@@ -241,6 +247,7 @@ class ContinuationSettings:
     locate: bool = True
     method: str = "analytic"
     progress: bool | str | Callable = True
+    stop_at: tuple = ()
 
     def __post_init__(self):
         name = "ContinuationSettings"
@@ -272,6 +279,13 @@ class ContinuationSettings:
                 or callable(self.progress)):
             raise ModelError(f"{name}: progress must be True, False, 'all' or a callable, got "
                              f"{self.progress!r}")
+        stop_at = (self.stop_at,) if isinstance(self.stop_at, str) else tuple(self.stop_at)
+        watched = detect + (("grazing",) if grazing else ())
+        for kind in stop_at:
+            if kind not in watched:
+                raise ModelError(f"{name}: stop_at names {kind!r}, which is not detected; "
+                                 f"detect={detect}, grazing={grazing}")
+        object.__setattr__(self, "stop_at", stop_at)
 
 
 @dataclass(frozen=True)
@@ -524,7 +538,7 @@ class _Problem:
                 break
             G_new = self.residual(u)
             ev = None
-            A[:-1] += np.outer(G_new - G - A[:-1] @ du, du) / (du @ du)   # Broyden (good)
+            A[:-1] = broyden_update(A[:-1], du, G_new - G)
             G = G_new
         raise ConvergenceError(f"corrector did not converge (|G| = {np.max(np.abs(G)):.2e} "
                                f"after {it} iterations)")
@@ -711,7 +725,8 @@ def continuation(fmap: Map, start, parameter, algorithm: PseudoArclength | Natur
     ConvergenceError
         If a :class:`Natural` step's Newton solve fails.
     ModelError
-        For an unknown algorithm or a direction other than ±1.
+        For an unknown algorithm, a direction other than ±1, or a start value of
+        ``parameter`` outside the settings' bounds.
     """
     if direction not in (1, -1):
         raise ModelError(f"direction must be +1 or -1, got {direction!r}")
@@ -739,6 +754,9 @@ def continuation(fmap: Map, start, parameter, algorithm: PseudoArclength | Natur
         p0 = fmap.parameter_vector(p)
         z0 = find_periodic_orbit(fmap, start, p0, tol=tol).z
     prob = _Problem(fmap, parameter, p0, st.method, st.grazing, alg.scale, alg.chord)
+    if not bounds[0] <= p0[prob.k] <= bounds[1]:
+        raise ModelError(f"the start value {parameter}={p0[prob.k]:.10g} lies outside the "
+                         f"bounds {bounds}: widen ContinuationSettings.bounds to include it")
     branch = Branch(fmap, parameter, scale=prob.scale)
     grow, shrink = (GROW_QUASI_NEWTON, SHRINK_QUASI_NEWTON) if alg.chord else (2, 5)
     u = np.append(z0, p0[prob.k] / prob.scale)
@@ -775,9 +793,15 @@ def continuation(fmap: Map, start, parameter, algorithm: PseudoArclength | Natur
             continue
         branch.points.append(new)
         k = len(branch.points) - 2
+        found = len(branch.bifurcations)
         _detect(prob, branch, k, step, st.detect, st.locate, tol, max_iter)
         report(f"point {len(branch.points)}: {parameter} = {new.parameter:.8g}, ds = {step:.2e},"
                f" |mu|max = {new.orbit.spectral_radius:.5g}")
+        stops = [b for b in branch.bifurcations[found:] if b.kind in st.stop_at]
+        if stops:
+            branch.stop_reason = (f"stopped at the first {stops[0].kind} (stop_at), "
+                                  f"{parameter}={stops[0].parameter:.10g}")
+            break
         if iters <= grow:
             step = min(step * 1.5, alg.ds_max)
         elif iters >= shrink:
@@ -897,6 +921,9 @@ def iterated_map(fmap: Map, n: int) -> Map:
     e.g. a walker's half map with its mirror symmetry) the evaluation's ``extra`` is that of
     the last application, so its ``"time"`` is the duration of the last iterate only, not
     of all ``n``; multiply by ``n`` for a periodic orbit."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ModelError(f"iterated_map: n (the number of applications) must be an integer "
+                         f">= 1, got {n!r}")
     if getattr(fmap, "composable", False):
         return fmap.with_period(fmap.period * n)
     return _IteratedMap(fmap, n)

@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConvergenceError, SectionError, ZenoError
+from ..errors import ConvergenceError, ModelError, SectionError, ZenoError
+from ..numerics import broyden_update
 from .maps import Map, MapEvaluation
 
 __all__ = ["PeriodicOrbit", "find_periodic_orbit", "multipliers_of"]
@@ -176,7 +177,14 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
         +1, i.e. a fold or branch point), or every damped step failing (the orbit leaves
         the section's domain, or its motion ends in a Zeno sequence such as a walker's
         collapse). The iteration history is attached as ``error.history``.
+    ModelError
+        For a ``tol`` that is not positive, a ``max_iter`` below 1, or a guess or parameters
+        the map refuses (wrong size, not finite).
     """
+    if not (np.isfinite(tol) and tol > 0):
+        raise ModelError(f"tol must be a positive number (map coordinates' units), got {tol!r}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise ModelError(f"max_iter must be an integer >= 1, got {max_iter!r}")
     z = np.array(z0, dtype=np.float64).ravel()
     pv = fmap.parameter_vector(p)
     eye = np.eye(fmap.dim)
@@ -240,7 +248,7 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
         history[-1].update(step=float(np.max(np.abs(lam * dz))), damping=lam)
         step = lam * dz
         if ev_new is None:                        # Broyden's ("good") rank-one update
-            J = J + np.outer(r_new - r - J @ step, step) / (step @ step)
+            J = broyden_update(J, step, r_new - r)
             fresh = False
         else:
             J, fresh = ev_new.jacobian - eye, True

@@ -26,13 +26,18 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from ..errors import ModelError, SectionError
+from ..errors import ModelError, MotionEndedError, SectionError
 from ..hybrid.integrate import integrate
 from ..hybrid.options import IntegratorOptions
 from ..hybrid.system import HybridSystem
 from .maps import Map, MapEvaluation
 
 __all__ = ["PoincareMap"]
+
+
+#: a motion whose section event function came this close to zero (its units) without
+#: crossing it is reported as touching the section tangentially
+TANGENTIAL_CLEARANCE = 1e-6
 
 
 class PoincareMap(Map):
@@ -94,8 +99,10 @@ class PoincareMap(Map):
                  t_max: float = 100.0, min_return_time: float = 1e-3,
                  integrator: Mapping | IntegratorOptions | None = None,
                  full_monodromy: bool = False):
-        if period < 1:
-            raise ModelError(f"period must be >= 1, got {period}")
+        if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 1:
+            raise ModelError(f"period must be an integer >= 1, got {period!r}")
+        if not (np.isfinite(t_max) and t_max > 0):
+            raise ModelError(f"t_max must be a positive time (s), got {t_max!r}")
         self.system = system
         self.section = section
         self.section_index = system.event_index(section)
@@ -115,6 +122,15 @@ class PoincareMap(Map):
         else:
             self.free = np.array([system.state_index(f) if isinstance(f, str) else int(f)
                                   for f in free], dtype=np.int64)
+            bad = [int(i) for i in self.free if not 0 <= i < system.n]
+            if bad:
+                raise ModelError(f"free: state indices {bad} are out of range; model "
+                                 f"{system.name!r} has states 0..{system.n - 1} "
+                                 f"({', '.join(system.states)})")
+            if np.unique(self.free).size != self.free.size:
+                raise ModelError(f"free names a coordinate twice: {list(free)}")
+            if not self.free.size:
+                raise ModelError("free is empty: a map needs at least one free coordinate")
         self.dim = self.free.size
         self.reference = (np.zeros(system.n) if reference is None
                           else system.state_vector(reference))
@@ -132,6 +148,10 @@ class PoincareMap(Map):
                            else dict(integrator or {}))
         self.coordinate_names = tuple(system.states[i] for i in self.free)
         self.full_monodromy = bool(full_monodromy)
+        # the arrival's count, and every event that ends the motion (its first occurrence)
+        self._terminal = {self.arrival: self.period,
+                          **{e.name: 1 for e in system.events
+                             if e.ends_motion and e.name != self.arrival}}
 
     def default_parameters(self) -> np.ndarray:
         return self._defaults.copy()
@@ -167,6 +187,30 @@ class PoincareMap(Map):
         twin.full_monodromy = True
         return twin
 
+    def _missed_section(self, traj) -> str:
+        """What happened when ``traj`` did not reach the section ``period`` times: a
+        tangential touch, the run ending for another reason, or no return at all."""
+        head = (f"model {self.system.name!r}: the section {self.arrival!r} was crossed "
+                f"{traj.occurrences[self.arrival]} of {self.period} times within "
+                f"t_max={self.t_max:g} s")
+        clearance, t_close, _ = traj.closest_approach[self.arrival]
+        if traj.status == "terminal" and len(traj.events):
+            last = traj.events[len(traj.events) - 1]
+            what = self.system.events[last.index].description
+            return (f"{head}: the motion ended at t = {last.t:.6g} s at event {last.name!r}"
+                    + (f" ({what})" if what else ""))
+        if traj.status != "end":
+            return f"{head}: the run ended early ({traj.status})"
+        if 0.0 <= clearance <= TANGENTIAL_CLEARANCE:
+            return (f"{head}: at t = {t_close:.6g} s the motion touched the section "
+                    f"tangentially, its event function reaching {clearance:.3g} from zero "
+                    "without crossing (the section is not transversal to this motion); start "
+                    "nearer an orbit that crosses it, or choose another section")
+        near = (f"; its closest approach to the section was {clearance:.3g} at t = "
+                f"{t_close:.6g} s" if np.isfinite(clearance) and clearance > 0 else "")
+        return (f"{head}: the motion did not return to it (it fell, or left the section's "
+                f"domain){near}; raise t_max or start nearer an orbit")
+
     def full_state(self, z) -> np.ndarray:
         """The full state on the section for map coordinates ``z``."""
         x = self.reference.copy()
@@ -182,15 +226,13 @@ class PoincareMap(Map):
                                  else (self.free, np.arange(self.dim)))
         tangent = np.eye(sys.n)[:, columns] if jacobian else None
         traj = integrate(sys, x0, (0.0, self.t_max), s0=self.discrete_state(x0, p), p=p,
-                         terminal={self.arrival: self.period}, stm=False, tangent=tangent,
+                         terminal=self._terminal, stm=False, tangent=tangent,
                          param_sensitivity=params,
                          blank={self.section: self.min_return_time,
                                 self.arrival: self.min_return_time}, options=self.integrator)
         if traj.status != "terminal" or traj.occurrences[self.arrival] < self.period:
-            raise SectionError(f"model {sys.name!r}: the section {self.arrival!r} was crossed "
-                               f"{traj.occurrences[self.arrival]} of {self.period} times within "
-                               f"t_max={self.t_max:g} (the motion fell or left the section's "
-                               "domain); raise t_max or start nearer an orbit", traj)
+            ended = any(traj.occurrences[name] for name in self._terminal if name != self.arrival)
+            raise (MotionEndedError if ended else SectionError)(self._missed_section(traj), traj)
         R = None if self.transform is None else self.transform[0]
         x_img = traj.x if R is None else R @ traj.x
         s_img = traj.s if self.transform is None else np.asarray(self.transform[1](traj.s))

@@ -74,11 +74,20 @@ def run_core(system: HybridSystem, kernels, *args):
     not fit goes to numba's own dispatch, which raises a TypeError.
     """
     entry, arrays = _core_entry()
-    for value, expected in zip(args, arrays):
-        if not (isinstance(value, np.ndarray) and value.dtype == expected[0]
-                and value.ndim == expected[1] and value.flags.c_contiguous):
-            return integrate_core(*kernels, *args)
-    return entry(addresses_of(system, kernels), *args)
+    try:
+        for value, expected in zip(args, arrays):
+            if not (isinstance(value, np.ndarray) and value.dtype == expected[0]
+                    and value.ndim == expected[1] and value.flags.c_contiguous):
+                return integrate_core(*kernels, *args)
+        return entry(addresses_of(system, kernels), *args)
+    except ZeroDivisionError as exc:
+        # numba's compiled code raises where numpy would give inf or nan; the run's partial
+        # trajectory is lost with the compiled frame
+        raise NonFiniteStateError(
+            f"model {system.name!r}: a division by zero in compiled code during the "
+            f"integration ({exc}), most likely in one of the model's kernels at a trial "
+            "state of a step; guard the kernel's denominators (or compile it with "
+            "numba's error_model='numpy', so that the integrator rejects such a step)") from exc
 
 
 def terminal_counts(system: HybridSystem, terminal) -> np.ndarray:
@@ -148,6 +157,8 @@ class Integrator:
             T0 = np.array(o.tangent, dtype=np.float64)
             if T0.ndim != 2 or T0.shape[0] != n:
                 raise ModelError(f"tangent must have shape ({n}, k), got {T0.shape}")
+            if not np.isfinite(T0).all():
+                raise ModelError("tangent must be finite: it holds NaN or infinite entries")
         elif o.stm:
             T0 = np.eye(n)
         else:
@@ -207,8 +218,10 @@ class Integrator:
             te = np.zeros(0)
         else:
             te = np.ascontiguousarray(np.atleast_1d(np.asarray(t_eval, dtype=np.float64)))
-            if np.any(np.diff(te) < 0) or (te.size and (te[0] < t0 or te[-1] > t_end)):
-                raise ModelError("t_eval must be increasing and inside t_span")
+            if (not np.isfinite(te).all() or np.any(np.diff(te) < 0)
+                    or (te.size and (te[0] < t0 or te[-1] > t_end))):
+                raise ModelError(f"t_eval must be finite, increasing and inside t_span "
+                                 f"[{t0}, {t_end}]")
         time_tol = o.time_tol
         if time_tol is None:
             time_tol = 4.0 * _EPS * max(1.0, abs(t0), abs(t_end))
@@ -221,7 +234,12 @@ class Integrator:
         if blank:
             blank_until = np.full(m, -np.inf)
             for name, duration in blank.items():
-                blank_until[system.event_index(name)] = t0 + float(duration)
+                index = system.event_index(name)
+                if not (isinstance(duration, (int, float, np.integer, np.floating))
+                        and math.isfinite(duration) and duration >= 0):
+                    raise ModelError(f"blank[{name!r}] must be a time >= 0 (s) during which "
+                                     f"the event is ignored, got {duration!r}")
+                blank_until[index] = t0 + float(duration)
         if armed is None:
             armed0 = self._default_arming
         else:

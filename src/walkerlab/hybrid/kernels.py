@@ -72,7 +72,14 @@ _PENDING = "_walkerlab_signature"
 def _compiler(signature, doc):
     def decorate(func=None, *, cache=True):
         def wrap(f):
-            kernel = nb.njit(cache=cache)(f)
+            try:
+                kernel = nb.njit(cache=cache)(f)
+            except RuntimeError as exc:
+                if "no locator available" not in str(exc):
+                    raise
+                # code with no source file numba can key a cache on (piped to ``python -``,
+                # run by exec): compiled afresh by each process instead
+                kernel = nb.njit(cache=False)(f)
             setattr(kernel, _PENDING, signature)
             return kernel
         return wrap if func is None else wrap(func)
@@ -84,7 +91,9 @@ _LAZY = """
 
     The kernel is compiled to its signature (or loaded from numba's cache) when a model is
     built from it (:func:`compile_kernel`), not at decoration: importing a module of many
-    models compiles only the kernels of the models it builds."""
+    models compiles only the kernels of the models it builds. A kernel whose source numba
+    cannot locate on disk (code piped to ``python -`` or run by ``exec``) is not cached: each
+    process compiles it again."""
 
 
 def compile_kernel(kernel):

@@ -17,8 +17,15 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import ModelError
+from .tableaus import TABLEAUS
 
-__all__ = ["IntegratorOptions"]
+#: the Runge–Kutta pairs
+METHODS = tuple(sorted(TABLEAUS))
+
+#: the smallest relative tolerance: 100 ε of double precision (as scipy's solve_ivp)
+MIN_RTOL = 100 * np.finfo(np.float64).eps
+
+__all__ = ["IntegratorOptions", "METHODS", "MIN_RTOL"]
 
 
 @dataclass(frozen=True)
@@ -86,8 +93,11 @@ class IntegratorOptions:
     Raises
     ------
     ModelError
-        A value out of range (non-positive tolerances, fewer than one sample, a negative
-        limit, an unknown method).
+        A value out of range: an unknown method, tolerances that are not positive or an
+        ``rtol`` below :data:`MIN_RTOL`, counts (``samples``, ``max_steps``, ``max_events``,
+        ``zeno_count``) that are not integers >= 1, a negative or non-finite ``event_tol``,
+        ``simultaneous_tol`` or ``zeno_dt``, a ``first_step`` or ``time_tol`` that is neither
+        None nor positive, a ``max_step`` that is not positive.
     """
 
     method: str = "dp5"
@@ -113,19 +123,32 @@ class IntegratorOptions:
 
     def __post_init__(self):
         object.__setattr__(self, "param_sensitivity", tuple(self.param_sensitivity))
-        if not (self.rtol > 0 and self.atol > 0):
+        if self.method not in METHODS:
+            raise ModelError(f"method must be {' or '.join(map(repr, METHODS))}, got "
+                             f"{self.method!r}")
+        if not (_is_number(self.rtol) and _is_number(self.atol)
+                and self.rtol > 0 and self.atol > 0):
             raise ModelError(f"rtol and atol must be positive, got {self.rtol}, {self.atol}")
-        if self.samples < 1:
-            raise ModelError(f"samples must be >= 1, got {self.samples}")
+        if not (math.isfinite(self.rtol) and self.rtol >= MIN_RTOL):
+            raise ModelError(f"rtol={self.rtol} is below {MIN_RTOL:.1e} (100 times the double "
+                             "precision's resolution): the error control cannot reach it; "
+                             "raise rtol")
+        for name in ("samples", "max_steps", "max_events", "zeno_count"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ModelError(f"{name} must be an integer >= 1, got {value!r}")
         for name in ("event_tol", "simultaneous_tol", "zeno_dt"):
             value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
+            if not (_is_number(value) and math.isfinite(value) and value >= 0):
                 raise ModelError(f"{name} must be finite and >= 0, got {value}")
-        if not self.max_step > 0:
+        for name in ("first_step", "time_tol"):
+            value = getattr(self, name)
+            if value is not None and not (_is_number(value) and math.isfinite(value)
+                                          and value > 0):
+                raise ModelError(f"{name} must be None (automatic) or a positive finite "
+                                 f"number of seconds, got {value!r}")
+        if not (_is_number(self.max_step) and self.max_step > 0):
             raise ModelError(f"max_step must be positive, got {self.max_step}")
-        for name in ("max_steps", "max_events", "zeno_count"):
-            if getattr(self, name) < 1:
-                raise ModelError(f"{name} must be >= 1, got {getattr(self, name)}")
 
     @classmethod
     def names(cls) -> tuple:
@@ -177,6 +200,10 @@ class IntegratorOptions:
         for source in (model, given, overrides):
             _check_names(source)
         return cls(**{**model, **given, **overrides})
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
 
 def _check_names(options: Mapping) -> None:

@@ -12,6 +12,8 @@ Time does not appear in the kernels: a forced system carries its forcing phase a
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping, Sequence
 
@@ -40,6 +42,15 @@ class Parameter:
         Where the value comes from: ``"thesis App. A"``, a paper, or
         ``"chosen here because ..."``.
     description : str
+    minimum, maximum : float
+        The values the model is defined for (inclusive; default: any finite value), e.g.
+        ``minimum=0`` for a damping coefficient, ``0`` and ``1`` for a restitution.
+    positive : bool
+        The value must be strictly positive (a mass, a length, a frequency).
+
+    Every parameter vector a model is given (its defaults, a mapping of changes, a full
+    array) is checked against these: a value outside raises
+    :class:`~walkerlab.errors.ModelError` naming the parameter and its range.
     """
 
     name: str
@@ -47,6 +58,23 @@ class Parameter:
     unit: str = ""
     source: str = ""
     description: str = ""
+    minimum: float = -math.inf
+    maximum: float = math.inf
+    positive: bool = False
+
+    def range_text(self) -> str:
+        """The allowed values in words, e.g. ``"> 0"`` or ``"in [0, 1]"``."""
+        low = "> 0" if self.positive and self.minimum <= 0 else (
+            f">= {self.minimum:g}" if self.minimum > -math.inf else "")
+        high = f"<= {self.maximum:g}" if self.maximum < math.inf else ""
+        if low and high and not self.positive:
+            return f"in [{self.minimum:g}, {self.maximum:g}]"
+        return " and ".join(t for t in (low, high) if t) or "finite"
+
+    def admits(self, value: float) -> bool:
+        """Whether ``value`` lies in the parameter's range (and is finite)."""
+        return bool(math.isfinite(value) and self.minimum <= value <= self.maximum
+                    and (value > 0 or not self.positive))
 
 
 @dataclass(frozen=True)
@@ -60,16 +88,30 @@ class Event:
         ``+1``: fires when h crosses from negative to non-negative; ``-1``: from positive to
         non-positive; ``0``: either way.
     description : str
+    ends_motion : bool
+        The motion the model describes ends here (a walker's fall): a
+        :class:`~walkerlab.PoincareMap` evaluation stops at this event and raises
+        :class:`~walkerlab.errors.MotionEndedError` rather than integrating on to ``t_max``.
+        Plain integrations go on through it (give ``terminal`` to stop them).
     """
 
     name: str
     direction: int = 0
     description: str = ""
+    ends_motion: bool = False
 
     def __post_init__(self):
         if self.direction not in (-1, 0, 1):
             raise ModelError(f"event {self.name!r}: direction must be -1, 0 or +1, "
                              f"got {self.direction!r}")
+
+
+def _number(value, what: str) -> float:
+    """``float(value)``, or a ModelError naming ``what``."""
+    try:
+        return float(value)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{what} must be a number, got {value!r}") from exc
 
 
 def _check_kernel(name, kernel, signature, required):
@@ -167,6 +209,10 @@ class HybridSystem:
                                 ("reset_jac_p", K.RESET_JAC_SIGNATURE, False)):
             _check_kernel(kname, getattr(self, kname), sig, req)
         _check_kernel("events", self.events_kernel, K.EVENTS_SIGNATURE, True)
+        self._param_low = np.array([q.minimum for q in self.parameters], dtype=np.float64)
+        self._param_high = np.array([q.maximum for q in self.parameters], dtype=np.float64)
+        self._param_positive = np.array([q.positive for q in self.parameters], dtype=bool)
+        self._check_parameter_values(self.default_parameters(), "default ")
         self._param_index = {q.name: i for i, q in enumerate(self.parameters)}
         self._state_index = {x: i for i, x in enumerate(self.states)}
         self._event_index = {e.name: i for i, e in enumerate(self.events)}
@@ -246,16 +292,33 @@ class HybridSystem:
             vec = self.default_parameters()
             overrides = {**p, **overrides}
         else:
-            vec = np.array(p, dtype=np.float64).ravel()
+            try:
+                vec = np.array(p, dtype=np.float64).ravel()
+            except (TypeError, ValueError) as exc:
+                raise ModelError(f"the parameters of model {self.name!r} must be numbers (an "
+                                 f"array of {self.n_params}, or a mapping of names); got "
+                                 f"{p!r}") from exc
             if vec.size != self.n_params:
                 raise ModelError(f"model {self.name!r} has {self.n_params} parameters "
                                  f"({', '.join(self.parameter_names)}), got {vec.size} values")
         for key, value in overrides.items():
-            vec[self.parameter_index(key)] = float(value)
+            vec[self.parameter_index(key)] = _number(value, f"parameter {key!r}")
+        self._check_parameter_values(vec)
+        return np.ascontiguousarray(vec)
+
+    def _check_parameter_values(self, vec: np.ndarray, which: str = "") -> None:
+        """Raise ModelError unless every entry is finite and in its parameter's range."""
         if not np.isfinite(vec).all():
             bad = [self.parameter_names[i] for i in np.flatnonzero(~np.isfinite(vec))]
-            raise ModelError(f"parameters {bad} of model {self.name!r} are not finite")
-        return np.ascontiguousarray(vec)
+            raise ModelError(f"{which}parameters {bad} of model {self.name!r} are not finite")
+        ok = (vec >= self._param_low) & (vec <= self._param_high) & (
+            (vec > 0) | ~self._param_positive)
+        if not ok.all():
+            q = self.parameters[int(np.flatnonzero(~ok)[0])]
+            value = vec[self.parameter_names.index(q.name)]
+            what = f" ({q.description})" if q.description else ""
+            raise ModelError(f"{which}parameter {q.name!r}{what} of model {self.name!r} is "
+                             f"{value:g} {q.unit}".rstrip() + f"; it must be {q.range_text()}")
 
     def discrete_vector(self, s: None | Mapping[str, int] | Iterable[int] = None) -> np.ndarray:
         """Return a full discrete-state vector (defaults, a mapping of changes, or an array)."""
@@ -281,14 +344,19 @@ class HybridSystem:
         if not isinstance(x, (np.ndarray, list, tuple)) and isinstance(x, Mapping):
             vec = np.zeros(self.n)
             for key, value in x.items():
-                vec[self.state_index(key)] = float(value)
-            return vec
-        vec = np.array(x, dtype=np.float64).ravel()
+                vec[self.state_index(key)] = _number(value, f"state {key!r}")
+        else:
+            try:
+                vec = np.array(x, dtype=np.float64).ravel()
+            except (TypeError, ValueError) as exc:
+                raise ModelError(f"the state of model {self.name!r} must be numbers (an array "
+                                 f"of {self.n}, or a mapping of state names); got {x!r}") from exc
         if vec.size != self.n:
             raise ModelError(f"model {self.name!r} has {self.n} states "
                              f"({', '.join(self.states)}), got {vec.size} values")
         if not np.isfinite(vec).all():
-            raise ModelError(f"initial state of model {self.name!r} is not finite: {vec}")
+            bad = ", ".join(f"{self.states[i]} = {vec[i]}" for i in np.flatnonzero(~np.isfinite(vec)))
+            raise ModelError(f"initial state of model {self.name!r} is not finite: {bad}")
         return np.ascontiguousarray(vec)
 
     # ---- evaluations from Python (tests, saltation, Poincaré projections) -----------------

@@ -23,7 +23,11 @@ from typing import Callable, Sequence
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
+from ..errors import ModelError
 from ..paths import build_dir
+
+#: the first line of every generated module: the SHA-256 of the rest of the file
+DIGEST_PREFIX = "# walkerlab-source-sha256: "
 
 __all__ = ["GeneratedFunction", "generate_source", "load_cached_module", "instantiate", "generated_dir",
            "CodegenTimes"]
@@ -137,8 +141,16 @@ def load_cached_module(stem: str, key: str, build: Callable[[], str]) -> tuple[o
     Returns
     -------
     (module, seconds spent in ``build``, whether it came from the cache)
+
+    Raises
+    ------
+    ModelError
+        A cached module whose content does not match the digest on its first line (edited
+        or damaged): the message names the file to delete.
     """
-    digest = hashlib.sha256(key.encode("utf-8")).hexdigest()[:16]
+    # the format tag keeps files of the earlier format (without the digest line) from
+    # being looked up
+    digest = hashlib.sha256((key + "\0digest-line-v1").encode("utf-8")).hexdigest()[:16]
     name = f"{stem}_{digest}"
     folder = generated_dir()
     folder.mkdir(parents=True, exist_ok=True)
@@ -150,10 +162,24 @@ def load_cached_module(stem: str, key: str, build: Callable[[], str]) -> tuple[o
         seconds = time.perf_counter() - start
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(source)
+            fh.write(f"{DIGEST_PREFIX}{_source_digest(source)}\n{source}")
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
+    elif name not in sys.modules:
+        _check_generated(path)
     return _import(path, name), seconds, cached
+
+
+def _source_digest(source: str) -> str:
+    return hashlib.sha256(source.encode("utf-8")).hexdigest()
+
+
+def _check_generated(path: Path) -> None:
+    """Raise ModelError unless the file's first line is the digest of the rest."""
+    head, _, body = path.read_text("utf-8").partition("\n")
+    if not head.startswith(DIGEST_PREFIX) or head[len(DIGEST_PREFIX):] != _source_digest(body):
+        raise ModelError(f"generated module {path} does not match its digest (first line): it "
+                         "was edited or damaged; delete it, and it is generated again")
 
 
 def instantiate(template: Path, stem: str, modules: dict, key: str = ""):

@@ -102,7 +102,7 @@ def bouncing_ball(a: float = 0.12, omega: float = 3.0 * math.pi, r: float = 0.5,
     omega : float
         Forcing frequency (rad/s).
     r : float
-        Coefficient of restitution (0 < r < 1).
+        Coefficient of restitution (0 <= r <= 1).
     g : float
         Gravity (m/s²).
     offset : float
@@ -117,10 +117,11 @@ def bouncing_ball(a: float = 0.12, omega: float = 3.0 * math.pi, r: float = 0.5,
     return HybridSystem(
         name="bouncing_ball",
         states=("y", "v", "theta"),
-        parameters=[Parameter("a", a, "m", src, "table amplitude"),
-                    Parameter("omega", omega, "rad/s", src, "forcing frequency"),
-                    Parameter("r", r, "", src, "coefficient of restitution"),
-                    Parameter("g", g, "m/s^2", "standard gravity", "gravity"),
+        parameters=[Parameter("a", a, "m", src, "table amplitude", minimum=0.0),
+                    Parameter("omega", omega, "rad/s", src, "forcing frequency", positive=True),
+                    Parameter("r", r, "", src, "coefficient of restitution", minimum=0.0,
+                              maximum=1.0),
+                    Parameter("g", g, "m/s^2", "standard gravity", "gravity", positive=True),
                     Parameter("offset", offset, "m", src, "mean table height")],
         events=[Event("impact", -1, "ball reaches the table: y - s(theta) = 0")],
         rhs=_rhs, events_kernel=_events, reset=_reset, jac=_jac, rhs_p=_rhs_p,
@@ -137,15 +138,29 @@ def period_one_orbits(a: float, omega: float, r: float, g: float = 9.81,
     Raises
     ------
     ModelError
-        If the table is too weak for period-1 motion (``|cos θ*| > 1``).
+        If the table is too weak for period-1 motion (``|cos θ*| > 1``), or for an
+        amplitude, frequency or gravity that is not positive, or a restitution outside
+        [0, 1].
     """
+    for name, value in (("amplitude a", a), ("frequency omega", omega), ("gravity g", g)):
+        if not (math.isfinite(value) and value > 0):
+            raise ModelError(f"period_one_orbits: the {name} must be positive, got {value}")
+    if not 0.0 <= r <= 1.0:
+        raise ModelError(f"period_one_orbits: the restitution r must lie in [0, 1], got {r}")
     T = 2.0 * math.pi / omega
-    c = (1.0 - r) * g * T / (2.0 * (1.0 + r) * a * omega)
+    denominator = 2.0 * (1.0 + r) * a * omega
+    c = (1.0 - r) * g * T / denominator if denominator > 0.0 else math.inf
+    if not math.isfinite(c):
+        raise ModelError(f"period_one_orbits: a={a:g}, omega={omega:g}, g={g:g} are beyond "
+                         "double precision (cos(theta*) overflows); rescale the units")
     if abs(c) > 1.0:
         raise ModelError(f"no period-1 orbit: cos(theta*) = {c:.4g} exceeds 1; raise a or omega")
     out = []
     for th in (math.acos(c), -math.acos(c)):
         out.append(np.array([a * math.sin(th) + offset, g * T / 2.0, th]))
+    if not all(np.isfinite(o).all() for o in out):
+        raise ModelError(f"period_one_orbits: the orbit's height or speed overflows for a={a:g}, "
+                         f"omega={omega:g}, g={g:g}, offset={offset:g}; rescale the units")
     return out
 
 

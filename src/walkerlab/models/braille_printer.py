@@ -147,12 +147,14 @@ def braille_printer(zeta: float = 0.05, omega: float = 1.8, sigma: float = 0.57,
         name="braille_printer",
         states=("x", "v", "theta"),
         parameters=[
-            Parameter("zeta", zeta, "", src, "damping ratio of the hammer suspension"),
-            Parameter("omega", omega, "", src, "drive frequency / natural frequency"),
+            Parameter("zeta", zeta, "", src, "damping ratio of the hammer suspension",
+                      minimum=0.0),
+            Parameter("omega", omega, "", src, "drive frequency / natural frequency",
+                      positive=True),
             Parameter("sigma", sigma, "", "the control (paper 5: a parameter of the "
                       "discontinuity); value chosen here", "gap to the platen / (F/k)"),
             Parameter("r", r, "", "chosen here: a hard hammer on paper over a steel platen",
-                      "coefficient of restitution"),
+                      "coefficient of restitution", minimum=0.0, maximum=1.0),
             Parameter("theta_s", theta_s, "rad", "chosen here: a phase at which the hammer "
                       "is away from the platen", "forcing phase of the stroboscopic section")],
         events=[Event("impact", -1, "the hammer reaches the platen: sigma - x = 0"),

@@ -27,6 +27,8 @@ source.
 
 from __future__ import annotations
 
+import dataclasses
+
 import inspect
 import re
 from dataclasses import dataclass
@@ -51,42 +53,54 @@ _PROBE = ("chosen here: App. A's printed value cannot be right; an independent p
 
 #: The walker's parameters (foot points are added per model): value, unit, source.
 PARAMETERS = (
-    Parameter("g", 9.81, "m/s^2", _T, "gravity"),
+    Parameter("g", 9.81, "m/s^2", _T, "gravity", positive=True),
     Parameter("gamma", 0.06, "rad", "thesis 3.4.1 (2D branch studied near 0.06)", "slope"),
-    Parameter("m_torso", 0.8, "kg", _T, "torso mass"),
-    Parameter("m_thigh", 2.354, "kg", _T, "thigh (upper leg) mass, each"),
-    Parameter("m_shank", 1.013, "kg", _T, "shank (lower leg) mass, each"),
-    Parameter("I_torso_x", 2.2, "kg m^2", _T + " (axes mapped, see below)", "torso, fore-aft"),
-    Parameter("I_torso_y", 2.0, "kg m^2", _T + " (axes mapped, see below)", "torso, hip line"),
-    Parameter("I_torso_z", 2.2, "kg m^2", _T + " (axes mapped, see below)", "torso, vertical"),
-    Parameter("I_thigh_x", 0.01, "kg m^2", _T + " (axes mapped)", "thigh, fore-aft"),
-    Parameter("I_thigh_y", 0.008, "kg m^2", _T + " (axes mapped)", "thigh, hinge"),
-    Parameter("I_thigh_z", 0.001, "kg m^2", _T + " (axes mapped)", "thigh, along the leg"),
-    Parameter("I_shank_x", 0.01, "kg m^2", _T + " (axes mapped)", "shank, fore-aft"),
-    Parameter("I_shank_y", 0.0393, "kg m^2", _T + " (axes mapped)", "shank, hinge"),
-    Parameter("I_shank_z", 0.001, "kg m^2", _T + " (axes mapped)", "shank, along the leg"),
-    Parameter("thigh_length", 0.35, "m", _T, "hip to knee"),
+    Parameter("m_torso", 0.8, "kg", _T, "torso mass", positive=True),
+    Parameter("m_thigh", 2.354, "kg", _T, "thigh (upper leg) mass, each", positive=True),
+    Parameter("m_shank", 1.013, "kg", _T, "shank (lower leg) mass, each", positive=True),
+    Parameter("I_torso_x", 2.2, "kg m^2", _T + " (axes mapped, see below)", "torso, fore-aft",
+              positive=True),
+    Parameter("I_torso_y", 2.0, "kg m^2", _T + " (axes mapped, see below)", "torso, hip line",
+              positive=True),
+    Parameter("I_torso_z", 2.2, "kg m^2", _T + " (axes mapped, see below)", "torso, vertical",
+              positive=True),
+    Parameter("I_thigh_x", 0.01, "kg m^2", _T + " (axes mapped)", "thigh, fore-aft",
+              positive=True),
+    Parameter("I_thigh_y", 0.008, "kg m^2", _T + " (axes mapped)", "thigh, hinge", positive=True),
+    Parameter("I_thigh_z", 0.001, "kg m^2", _T + " (axes mapped)", "thigh, along the leg",
+              positive=True),
+    Parameter("I_shank_x", 0.01, "kg m^2", _T + " (axes mapped)", "shank, fore-aft",
+              positive=True),
+    Parameter("I_shank_y", 0.0393, "kg m^2", _T + " (axes mapped)", "shank, hinge", positive=True),
+    Parameter("I_shank_z", 0.001, "kg m^2", _T + " (axes mapped)", "shank, along the leg",
+              positive=True),
+    Parameter("thigh_length", 0.35, "m", _T, "hip to knee", positive=True),
     Parameter("thigh_cm_z", -0.09, "m", _T, "thigh centre of mass below the hip"),
     Parameter("shank_cm_x", 0.0432, "m", _T, "shank centre of mass, fore-aft from the knee"),
     Parameter("shank_cm_z", -0.1663, "m", _T, "shank centre of mass, below the knee"),
     Parameter("hip_half_width", 0.0, "m", "thesis 3.1: zero for 2D, planar, extended 2D",
-              "half the distance between the hip joints"),
+              "half the distance between the hip joints", minimum=0.0),
     Parameter("heading", 0.0, "rad", "planar walker only (its fixed heading)",
               "heading of the planar walker relative to the fall line"),
-    Parameter("c_hip", 0.04, "N m s/rad", _T + " (printed N s/m)", "hip damper"),
-    Parameter("k_knee", 5e3, "N m/rad", _PROBE, "knee stop stiffness (hyperextension)"),
-    Parameter("c_knee", 20.0, "N m s/rad", _T + " (printed N s/m)", "knee stop damping"),
+    Parameter("c_hip", 0.04, "N m s/rad", _T + " (printed N s/m)", "hip damper", minimum=0.0),
+    Parameter("k_knee", 5e3, "N m/rad", _PROBE, "knee stop stiffness (hyperextension)",
+              minimum=0.0),
+    Parameter("c_knee", 20.0, "N m s/rad", _T + " (printed N s/m)", "knee stop damping",
+              minimum=0.0),
     Parameter("c_knee_rebound", 20.0, "N m s/rad",
               "chosen here: App. C carries a separate knee rebound damping without a value; "
-              "equal to c_knee as in eq. 3.44 and the probe", "knee stop damping while opening"),
-    Parameter("k_ground", 1e5, "N/m", _PROBE, "ground normal stiffness per foot (shared by its points)"),
-    Parameter("c_ground", 500.0, "N s/m", _T, "ground normal damping per foot (compression)"),
+              "equal to c_knee as in eq. 3.44 and the probe", "knee stop damping while opening",
+                        minimum=0.0),
+    Parameter("k_ground", 1e5, "N/m", _PROBE, "ground normal stiffness per foot (shared by its points)",
+              positive=True),
+    Parameter("c_ground", 500.0, "N s/m", _T, "ground normal damping per foot (compression)",
+              minimum=0.0),
     Parameter("c_ground_rebound", 0.0, "N s/m", "thesis eq. 3.38 (no damping in rebound)",
-              "ground normal damping while rebounding"),
+              "ground normal damping while rebounding", minimum=0.0),
     Parameter("k_ground_t", 1e5, "N/m", "chosen here: equal to the normal stiffness (probe)",
-              "ground tangential stiffness per foot (to the touchdown anchors)"),
+              "ground tangential stiffness per foot (to the touchdown anchors)", minimum=0.0),
     Parameter("c_ground_t", 500.0, "N s/m", "chosen here: equal to the normal damping (probe)",
-              "ground tangential damping per foot"),
+              "ground tangential damping per foot", minimum=0.0),
     Parameter("fall_height", 0.45, "m", "chosen here: well below any gait's hip height",
               "hip height below which the walker has fallen (an event)"),
     Parameter("section_offset", 0.2, "rad",
@@ -113,9 +127,13 @@ PARAMETERS = (
 #: took 3.7 s instead of 0.14 s.
 CHATTER_STOP = {"zeno_dt": 1e-5, "zeno_count": 200}
 
-#: a walker's own integrator defaults (:attr:`WalkerSystem.integrator_defaults`): tolerances
-#: and the chatter stop, used by every run and map of a walker unless the caller gives others
-WALKER_TOLERANCES = {"rtol": 1e-9, "atol": 1e-11, **CHATTER_STOP}
+#: a walker's own integrator defaults (:attr:`WalkerSystem.integrator_defaults`): method,
+#: tolerances and the chatter stop, used by every run and map of a walker unless the caller
+#: gives others. DOP853 rather than Dormand–Prince 5(4): at the same rtol it is more
+#: accurate and, measured on the Fig 3.8 branches (issue #28), 1.07–1.3× faster with the same
+#: bifurcation points to 1.2e-10 in slope; at rtol 1e-8 a continuation misses fold I, so the
+#: tolerance stays at 1e-9
+WALKER_TOLERANCES = {"method": "dop853", "rtol": 1e-9, "atol": 1e-11, **CHATTER_STOP}
 
 _BASE_NAMES = tuple(q.name for q in PARAMETERS)
 _TOE = (0.1482, -0.4795)         # thesis App. A: (0.105, ., -0.3132) + shank COM (0.0432, -0.1663)
@@ -441,9 +459,8 @@ def walker_from_parameters(variant: str, feet: dict, name: str, description: str
     if unknown:
         raise ModelError(f"unknown walker parameters {sorted(unknown)}; known: "
                          f"{', '.join(q.name for q in params)}")
-    params = [Parameter(q.name, float(overrides[q.name]), q.unit,
-                        q.source if q.name not in overrides else "set by the caller",
-                        q.description) if q.name in overrides else q for q in params]
+    params = [dataclasses.replace(q, value=float(overrides[q.name]), source="set by the caller")
+              if q.name in overrides else q for q in params]
     free = tuple(eqs.FREE)
     states = ([f"q{k}" for k in free] + [f"u{k}" for k in free]
               + [f"a_{side}{j}_{c}" for side in "LR" for j in range(m) for c in "xy"])

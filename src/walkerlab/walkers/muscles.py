@@ -334,16 +334,20 @@ def ce_velocity(act_fl, d, beta, K, N):
         if d - beta >= 0.0:                         # beyond -v_max
             return -d / beta
         b = A - d * K + beta
-        disc = b * b + 4.0 * beta * K * c0
-        den = b + math.sqrt(disc)
-        if den <= 0.0:
-            return 0.0
-        return -2.0 * c0 / den
+        a = beta * K                                # -a x² + b x + c0 = 0
+        root = math.sqrt(b * b + 4.0 * a * c0)
+        if b >= 0.0:                                # each form free of cancellation
+            return -2.0 * c0 / (b + root) if b + root > 0.0 else 0.0
+        return (b - root) / (2.0 * a) if a > 0.0 else -c0 / b
     E = 7.56 * K
-    a2 = beta * E
+    a2 = beta * E                                   # a2 x² + b x + c0 = 0, c0 < 0
     b = A * (N * E + N - 1.0) + d * E + beta
-    disc = b * b - 4.0 * a2 * c0
-    return -2.0 * c0 / (b + math.sqrt(disc))
+    root = math.sqrt(b * b - 4.0 * a2 * c0)
+    if b > 0.0:
+        return -2.0 * c0 / (b + root)
+    # b <= 0 (a tendon force far beyond F_max, e.g. at a rejected trial step): the form
+    # above would cancel to 0/0; here a2 > 0, since b > 0 whenever K = 0
+    return (root - b) / (2.0 * a2)
 
 
 @numba.njit(cache=True)

@@ -84,11 +84,8 @@ def drop_stale_cache(sources=None) -> list[Path]:
         return []
     stamp = folder / STAMP_NAME
     digest = sources_digest(sources)
-    try:
-        if stamp.read_text().strip() == digest:
-            return []
-    except OSError:
-        pass
+    if stamp.is_file() and stamp.read_text().strip() == digest:
+        return []
     prefixes = tuple(f"{p.stem}." for p in sources if p.resolve().parent == _HERE)
     dropped = []
     for entry in folder.iterdir():

@@ -3,10 +3,9 @@ and resets that the model does not provide as kernels (central differences)."""
 
 import numba as nb
 
-#: the relative step of the central differences: cbrt(machine epsilon) as np.cbrt gives it,
-#: the engine's own copy of walkerlab.numerics.FD_REL (kept here so that the compiled engine
-#: depends on the engine's sources only), which computes eps ** (1/3), 4 ulps above it
-#: (tests/test_engine_cache.py pins both)
+#: the relative step of the central differences: cbrt(machine epsilon), the engine's own
+#: copy of walkerlab.numerics.FD_REL (kept here so that the compiled engine depends on the
+#: engine's sources only; tests/test_engine_cache.py checks that the two are equal)
 FD_REL = 6.0554544523933395e-06
 
 

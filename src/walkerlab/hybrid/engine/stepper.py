@@ -24,13 +24,25 @@ def stage(rhs, Y, s, p, n, K, row, xb, fb):
         K[row, c] = fb[c]
 
 
+#: stage inputs of at most this many components are summed component by component (a short
+#: state: the stage loop's overhead dominates); longer ones (a state with its sensitivities)
+#: stage by stage, so that the innermost loop runs along contiguous components
+PER_COMPONENT_MAX = 16
+
+
 @nb.njit(cache=True, inline='always')
 def stage_input(tabA, K, Y, h, j, nc, Ytmp):
     """Ytmp[:nc] = Y + h Σ_{r<j} A[j, r] K[r], the stage input of stage j.
 
-    Stage by stage, so that the innermost loop runs along the components (contiguous,
-    vectorised); each component's sum still adds the stages in the order of r, so the
-    numbers are those of a dot product per component."""
+    Either loop order adds each component's terms in the order of r into a sum that starts
+    at zero, so both give the numbers of a dot product per component, bit for bit."""
+    if nc <= PER_COMPONENT_MAX:
+        for c in range(nc):
+            acc = 0.0
+            for r in range(j):
+                acc += tabA[j, r] * K[r, c]
+            Ytmp[c] = Y[c] + h * acc
+        return
     for c in range(nc):
         Ytmp[c] = 0.0
     for r in range(j):
