@@ -156,6 +156,8 @@ TRIES = [
         "kneestrike"),
     Try("blank: negative time", lambda: _integrate(blank={"heelstrike": -0.1}), E.ModelError,
         "blank"),
+    Try("blank: a bool, not a time", lambda: _integrate(blank={"heelstrike": True}),
+        E.ModelError, "must be a time"),
     # ---- failures inside a run -------------------------------------------------------------
     Try("run: overflowing vector field", lambda: _integrate(x0=[0.0, 1e300, 0.0, 0.0],
                                                             max_steps=10),

@@ -1,6 +1,8 @@
 """Periodic orbits, continuation and bifurcations: the simplest walker (Garcia et al. 1998),
 the bouncing ball (analytic orbits), and maps with known bifurcations."""
 
+import importlib
+
 import numpy as np
 import pytest
 
@@ -117,6 +119,37 @@ def test_stop_at_ends_the_branch_at_its_first_flip_located_as_without_it():
     assert full.parameter_values.max() > 3.25 > short.parameter_values.max() > 3.0
     assert len(short.bifurcations) == 1
     assert short.bifurcations[0].parameter == full.of_kind("flip")[0].parameter
+
+
+def test_a_flip_is_located_by_full_newton_where_the_quasi_newton_corrector_fails(monkeypatch):
+    """Inside a bracket the quasi-Newton corrector (seeded with the bracket start's
+    Jacobian) can stall; each trial point is then corrected by full Newton once. Here the
+    quasi-Newton corrector is made to fail at every trial point of the location."""
+    C = importlib.import_module("walkerlab.analysis.continuation")
+    real_locate = C._locate
+    retries = []
+
+    def locate_with_stalling_broyden(prob, *args, **kwargs):
+        def stall(*_a, **_k):
+            raise wl.ConvergenceError("quasi-Newton corrector stalls (made to, for the test)")
+        real_newton = prob.newton
+
+        def counted_newton(*a, **k):
+            retries.append(1)
+            return real_newton(*a, **k)
+        prob.correct, prob.newton = stall, counted_newton
+        try:
+            return real_locate(prob, *args, **kwargs)
+        finally:
+            del prob.correct, prob.newton
+
+    monkeypatch.setattr(C, "_locate", locate_with_stalling_broyden)
+    fmap = _map(lambda z, p: p[0] * z * (1 - z), 1, {"mu": 2.8})
+    br = wl.continuation(fmap, [0.6], "mu", wl.PseudoArclength(ds=0.02, ds_max=0.05),
+                         wl.ContinuationSettings(bounds=(-1.0, 3.3), progress=False))
+    flip = br.of_kind("flip")[0]
+    assert retries and "not located" not in flip.detail
+    assert abs(flip.parameter - 3.0) < 1e-7
 
 
 def test_continuation_refuses_bounds_that_exclude_the_start():

@@ -46,3 +46,21 @@ def test_extended_2d_walker_monodromy_matches_finite_differences_off_the_plane()
     report = check_monodromy(half, x[half.free], rtol=1e-5, trivial_tol=np.inf, fd_step=1e-6)
     report.assert_ok()
     assert report.errors["monodromy"] < 1e-6
+
+
+def test_the_jacobian_solves_all_its_columns_as_the_single_column_solve_does():
+    """The Jacobian kernel solves M X = D for all its columns at once
+    (``cholesky_solve_columns``); each column must be ``cholesky_solve``'s, bit for bit."""
+    kern = walker_2d().kernels
+    rng = np.random.default_rng(7)
+    A = rng.normal(size=(7, 7))
+    L = A @ A.T + 7 * np.eye(7)
+    kern.cholesky(L)
+    F = rng.normal(size=(7, 18))
+    X = np.empty_like(F)
+    kern.cholesky_solve_columns(L, F, X)
+    for c in range(F.shape[1]):
+        col = np.empty(7)
+        kern.cholesky_solve(L, np.ascontiguousarray(F[:, c]), col)
+        assert np.array_equal(X[:, c], col)
+    assert np.allclose((A @ A.T + 7 * np.eye(7)) @ X, F)

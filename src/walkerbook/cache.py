@@ -17,7 +17,6 @@ file raises :class:`StoredResultError` naming it and the command that computes i
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import time
@@ -25,7 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 from walkerlab.errors import WalkerlabError
-from walkerlab.io import digest, to_jsonable, write_json_atomic
+from walkerlab.io import canonical_sha256, digest, to_jsonable, write_json_atomic
 
 from .paths import checkout_dir
 
@@ -44,9 +43,7 @@ def content_digest(data: dict) -> str:
     """SHA-256 (hex) of ``data`` without its ``_digest`` and ``_from_cache`` entries, in
     canonical JSON (sorted keys, no spaces): the same before writing and after reading,
     since JSON keeps every float exactly."""
-    body = {k: v for k, v in data.items() if k not in ("_digest", "_from_cache")}
-    text = json.dumps(body, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+    return canonical_sha256({k: v for k, v in data.items() if k not in ("_digest", "_from_cache")})
 
 
 def _verified(path: Path, name: str, inputs: dict) -> dict:

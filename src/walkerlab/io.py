@@ -15,7 +15,7 @@ import numpy as np
 
 from .errors import WalkerlabError
 
-__all__ = ["to_jsonable", "stored_complex", "digest", "write_json_atomic"]
+__all__ = ["to_jsonable", "stored_complex", "canonical_sha256", "digest", "write_json_atomic"]
 
 
 def to_jsonable(value):
@@ -69,6 +69,14 @@ def stored_complex(pairs) -> np.ndarray:
                              f"of length 2), got shape {a.shape}; a single complex number is "
                              "[[re, im]], and real values are stored as plain numbers")
     return a[..., 0] + 1j * a[..., 1]
+
+
+def canonical_sha256(data) -> str:
+    """SHA-256 (64 hex digits) of ``data`` in canonical JSON (sorted keys, no spaces): the
+    same before writing and after reading back, since JSON keeps every float exactly. The
+    check of stored files (study results, sweep chunks); ``data`` must be JSON-ready."""
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 def digest(name: str, inputs: dict) -> str:

@@ -27,7 +27,6 @@ cluster whose machines have caches of their own, this helps the first machine on
 from __future__ import annotations
 
 import faulthandler
-import hashlib
 import inspect
 import itertools
 import json
@@ -41,8 +40,8 @@ import numpy as np
 
 from .errors import ModelError, SweepError
 from .progress import Progress
-from .io import digest
-from .io import to_jsonable, write_json_atomic
+from .io import canonical_sha256, digest, to_jsonable, write_json_atomic
+from .validation import is_count
 
 __all__ = ["Grid", "grid", "sweep", "SweepResult"]
 
@@ -167,12 +166,6 @@ def _as_outputs(value) -> dict:
     return outputs
 
 
-def _rows_digest(rows: list) -> str:
-    """SHA-256 of a chunk's rows in canonical JSON (the check of a stored chunk)."""
-    text = json.dumps(rows, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
 class _Store:
     """Chunks of one sweep on disk: ``chunk-<first>-<last>.json`` with their outputs."""
 
@@ -198,7 +191,7 @@ class _Store:
             if stored is None:
                 raise SweepError(f"stored chunk {path} has no digest (an older walkerlab wrote "
                                  f"it, or it was edited); {hint}")
-            if _rows_digest(rows) != stored:
+            if canonical_sha256(rows) != stored:
                 raise SweepError(f"stored chunk {path} does not match its digest (it was "
                                  f"edited or damaged); {hint}")
             for i, value, error in rows:
@@ -212,7 +205,7 @@ class _Store:
             return
         first, last = rows[0][0], rows[-1][0]
         write_json_atomic(self.folder / f"chunk-{first:07d}-{last:07d}.json",
-                          {"rows": rows, "digest": _rows_digest(rows)}, indent=None)
+                          {"rows": rows, "digest": canonical_sha256(rows)}, indent=None)
 
 
 def _executor(executor, workers):
@@ -318,8 +311,7 @@ def sweep(fn: Callable[..., Any], points, *, kwargs: Mapping | None = None,
     if on_error not in ("raise", "record"):
         raise ModelError(f"on_error must be 'raise' or 'record', not {on_error!r}")
     for label, value in (("chunk_size", chunk_size), ("workers", workers)):
-        if value is not None and (isinstance(value, bool) or not isinstance(value, int)
-                                  or value < 1):
+        if value is not None and not is_count(value):
             raise ModelError(f"{label} must be None (automatic) or an integer >= 1, got "
                              f"{value!r}")
     shape = points.shape if isinstance(points, Grid) else None

@@ -66,8 +66,11 @@ __all__ = ["CONFIGS", "MAX_STRIDES", "CONTROL_TARGET", "CONTROL_SCALES", "passiv
            "SLOPES", "slope_range",
            "HIP_3D", "passive_gait_3d", "walker_3d_muscles", "gait_3d", "STUDIES", "run", "main"]
 
-#: integrator options of every run of the chapter: tolerances and the walkers' chatter stop
-INTEGRATOR = {"rtol": 1e-7, "atol": 1e-9}        # on top of the walker's chatter stop
+#: integrator options of every run of the chapter (on top of the walkers' chatter stop):
+#: looser tolerances than the walkers' defaults (these runs count strides, they locate no
+#: bifurcation), and Dormand–Prince 5(4), not the walkers' DOP853: at rtol 1e-7 its lower
+#: order pays (measured side by side on ``slope_range``, issue #28: 66 against 83 s CPU)
+INTEGRATOR = {"method": "dp5", "rtol": 1e-7, "atol": 1e-9}
 
 #: strides after which a run counts as walking
 MAX_STRIDES = 10

@@ -40,6 +40,7 @@ import numpy as np
 from ..errors import ContinuationError, ConvergenceError, IntegrationError, ModelError
 from ..numerics import broyden_update
 from ..progress import Progress
+from ..validation import is_count
 from .maps import Map, MapEvaluation
 from .orbits import PeriodicOrbit, find_periodic_orbit, orbit_from_evaluation
 
@@ -504,7 +505,7 @@ class _Problem:
             around ``u_pred`` (another branch nearby), or ``3 max_iter`` iterations pass.
         """
         if not self.quasi_newton:
-            return self._newton(u_pred, t, tol, max_iter)
+            return self.newton(u_pred, t, tol, max_iter)
         u = u_pred.copy()
         if J_start is None:
             ev, G, J = self.evaluate(u)
@@ -543,7 +544,7 @@ class _Problem:
         raise ConvergenceError(f"corrector did not converge (|G| = {np.max(np.abs(G)):.2e} "
                                f"after {it} iterations)")
 
-    def _newton(self, u_pred, t, tol, max_iter):
+    def newton(self, u_pred, t, tol, max_iter):
         """Full Newton on ``[G(u); t·(u − u_pred)] = 0``: a full Jacobian every iteration."""
         u = u_pred.copy()
         for it in range(1, max_iter + 1):
@@ -884,7 +885,16 @@ def _detect(prob, branch, k, step, detect, locate, tol, max_iter):
 def _locate(prob, a, step, name, fa, fb, tol, max_iter, iterations: int = 20,
             rel_tol: float = 1e-7):
     """Illinois iteration on the arclength σ ∈ (0, step) for a zero of test ``name``, to
-    ``rel_tol`` of the step."""
+    ``rel_tol`` of the step.
+
+    Each trial point lies on the bracket start's tangent; its quasi-Newton corrector is
+    seeded with the Jacobian of the last point solved (the bracket start ``a`` for the first
+    trial, then the previous trial: the iteration closes in on the zero, so that is usually
+    the nearest). Where that fails, full Newton is tried once at the same point (a
+    flip or fold inside the bracket can bend the map enough that Broyden stalls). If both
+    fail, the best point so far (None at the first trial) is returned.
+    """
+    failures = (ConvergenceError, IntegrationError, np.linalg.LinAlgError)
     lo, hi, flo, fhi = 0.0, step, fa, fb
     best = None
     side = 0
@@ -892,11 +902,17 @@ def _locate(prob, a, step, name, fa, fb, tol, max_iter, iterations: int = 20,
         sigma = (lo * fhi - hi * flo) / (fhi - flo)
         if not lo < sigma < hi:
             sigma = 0.5 * (lo + hi)
+        u_trial = a.u + sigma * a.tangent
+        seed = a.jacobian if best is None else best.jacobian      # the nearest solved point's
         try:
-            u, ev, J, _ = prob.correct(a.u + sigma * a.tangent, a.tangent, tol, max_iter,
-                                       a.jacobian)
-        except (ConvergenceError, IntegrationError, np.linalg.LinAlgError):
-            break
+            u, ev, J, _ = prob.correct(u_trial, a.tangent, tol, max_iter, seed)
+        except failures:
+            if not prob.quasi_newton:
+                break
+            try:
+                u, ev, J, _ = prob.newton(u_trial, a.tangent, tol, max_iter)
+            except failures:
+                break
         best = prob.point(u, ev, J, a.tangent)
         f = best.tests[name]
         if f == 0.0 or hi - lo < rel_tol * step:
@@ -921,7 +937,7 @@ def iterated_map(fmap: Map, n: int) -> Map:
     e.g. a walker's half map with its mirror symmetry) the evaluation's ``extra`` is that of
     the last application, so its ``"time"`` is the duration of the last iterate only, not
     of all ``n``; multiply by ``n`` for a periodic orbit."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+    if not is_count(n):
         raise ModelError(f"iterated_map: n (the number of applications) must be an integer "
                          f">= 1, got {n!r}")
     if getattr(fmap, "composable", False):

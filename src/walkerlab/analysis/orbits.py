@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import ConvergenceError, ModelError, SectionError, ZenoError
 from ..numerics import broyden_update
+from ..validation import is_count
 from .maps import Map, MapEvaluation
 
 __all__ = ["PeriodicOrbit", "find_periodic_orbit", "multipliers_of"]
@@ -183,7 +184,7 @@ def find_periodic_orbit(fmap: Map, z0, p=None, *, tol: float = 1e-10, max_iter: 
     """
     if not (np.isfinite(tol) and tol > 0):
         raise ModelError(f"tol must be a positive number (map coordinates' units), got {tol!r}")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+    if not is_count(max_iter):
         raise ModelError(f"max_iter must be an integer >= 1, got {max_iter!r}")
     z = np.array(z0, dtype=np.float64).ravel()
     pv = fmap.parameter_vector(p)

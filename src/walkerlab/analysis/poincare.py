@@ -30,6 +30,7 @@ from ..errors import ModelError, MotionEndedError, SectionError
 from ..hybrid.integrate import integrate
 from ..hybrid.options import IntegratorOptions
 from ..hybrid.system import HybridSystem
+from ..validation import is_count
 from .maps import Map, MapEvaluation
 
 __all__ = ["PoincareMap"]
@@ -99,7 +100,7 @@ class PoincareMap(Map):
                  t_max: float = 100.0, min_return_time: float = 1e-3,
                  integrator: Mapping | IntegratorOptions | None = None,
                  full_monodromy: bool = False):
-        if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 1:
+        if not is_count(period):
             raise ModelError(f"period must be an integer >= 1, got {period!r}")
         if not (np.isfinite(t_max) and t_max > 0):
             raise ModelError(f"t_max must be a positive time (s), got {t_max!r}")

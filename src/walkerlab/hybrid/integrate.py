@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import (EventError, IntegrationError, MaxStepsError, ModelError,
                       NonFiniteStateError, StepSizeError, ZenoError)
+from ..validation import is_real
 from . import kernels as K
 from .engine import integrate_core, layout
 from .kernel_addresses import addresses_of, integrate_core_by_address
@@ -235,8 +236,7 @@ class Integrator:
             blank_until = np.full(m, -np.inf)
             for name, duration in blank.items():
                 index = system.event_index(name)
-                if not (isinstance(duration, (int, float, np.integer, np.floating))
-                        and math.isfinite(duration) and duration >= 0):
+                if not (is_real(duration) and math.isfinite(duration) and duration >= 0):
                     raise ModelError(f"blank[{name!r}] must be a time >= 0 (s) during which "
                                      f"the event is ignored, got {duration!r}")
                 blank_until[index] = t0 + float(duration)

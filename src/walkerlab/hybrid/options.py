@@ -17,6 +17,7 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import ModelError
+from ..validation import is_count, is_real
 from .tableaus import TABLEAUS
 
 #: the Runge–Kutta pairs
@@ -126,7 +127,7 @@ class IntegratorOptions:
         if self.method not in METHODS:
             raise ModelError(f"method must be {' or '.join(map(repr, METHODS))}, got "
                              f"{self.method!r}")
-        if not (_is_number(self.rtol) and _is_number(self.atol)
+        if not (is_real(self.rtol) and is_real(self.atol)
                 and self.rtol > 0 and self.atol > 0):
             raise ModelError(f"rtol and atol must be positive, got {self.rtol}, {self.atol}")
         if not (math.isfinite(self.rtol) and self.rtol >= MIN_RTOL):
@@ -135,19 +136,19 @@ class IntegratorOptions:
                              "raise rtol")
         for name in ("samples", "max_steps", "max_events", "zeno_count"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            if not is_count(value):
                 raise ModelError(f"{name} must be an integer >= 1, got {value!r}")
         for name in ("event_tol", "simultaneous_tol", "zeno_dt"):
             value = getattr(self, name)
-            if not (_is_number(value) and math.isfinite(value) and value >= 0):
+            if not (is_real(value) and math.isfinite(value) and value >= 0):
                 raise ModelError(f"{name} must be finite and >= 0, got {value}")
         for name in ("first_step", "time_tol"):
             value = getattr(self, name)
-            if value is not None and not (_is_number(value) and math.isfinite(value)
+            if value is not None and not (is_real(value) and math.isfinite(value)
                                           and value > 0):
                 raise ModelError(f"{name} must be None (automatic) or a positive finite "
                                  f"number of seconds, got {value!r}")
-        if not (_is_number(self.max_step) and self.max_step > 0):
+        if not (is_real(self.max_step) and self.max_step > 0):
             raise ModelError(f"max_step must be positive, got {self.max_step}")
 
     @classmethod
@@ -200,10 +201,6 @@ class IntegratorOptions:
         for source in (model, given, overrides):
             _check_names(source)
         return cls(**{**model, **given, **overrides})
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
 
 def _check_names(options: Mapping) -> None:

@@ -71,11 +71,6 @@ class Parameter:
             return f"in [{self.minimum:g}, {self.maximum:g}]"
         return " and ".join(t for t in (low, high) if t) or "finite"
 
-    def admits(self, value: float) -> bool:
-        """Whether ``value`` lies in the parameter's range (and is finite)."""
-        return bool(math.isfinite(value) and self.minimum <= value <= self.maximum
-                    and (value > 0 or not self.positive))
-
 
 @dataclass(frozen=True)
 class Event:
@@ -314,8 +309,8 @@ class HybridSystem:
         ok = (vec >= self._param_low) & (vec <= self._param_high) & (
             (vec > 0) | ~self._param_positive)
         if not ok.all():
-            q = self.parameters[int(np.flatnonzero(~ok)[0])]
-            value = vec[self.parameter_names.index(q.name)]
+            i = int(np.flatnonzero(~ok)[0])
+            q, value = self.parameters[i], vec[i]
             what = f" ({q.description})" if q.description else ""
             raise ModelError(f"{which}parameter {q.name!r}{what} of model {self.name!r} is "
                              f"{value:g} {q.unit}".rstrip() + f"; it must be {q.range_text()}")

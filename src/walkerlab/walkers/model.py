@@ -129,10 +129,18 @@ CHATTER_STOP = {"zeno_dt": 1e-5, "zeno_count": 200}
 
 #: a walker's own integrator defaults (:attr:`WalkerSystem.integrator_defaults`): method,
 #: tolerances and the chatter stop, used by every run and map of a walker unless the caller
-#: gives others. DOP853 rather than Dormand–Prince 5(4): at the same rtol it is more
-#: accurate and, measured on the Fig 3.8 branches (issue #28), 1.07–1.3× faster with the same
-#: bifurcation points to 1.2e-10 in slope; at rtol 1e-8 a continuation misses fold I, so the
-#: tolerance stays at 1e-9
+#: gives others. Measured on the Fig 3.8 branches (issue #28), with their bifurcation points
+#: as the figure of merit:
+#:
+#: - DOP853 rather than Dormand–Prince 5(4): at the same rtol it is more accurate, and
+#:   1.07–1.3× faster with the same bifurcation points to 1.2e-10 in slope;
+#: - rtol 1e-9: at 1e-8 a continuation misses fold I;
+#: - atol 1e-11: the torso angle and the locked knees' angles stay near 1e-3 rad, so atol,
+#:   not rtol, sets most steps. 1e-10 takes 1.3–1.6× less time on the Fig 3.8 branches,
+#:   with their bifurcation points within 1.2e-8 in slope, but elsewhere the map is then too
+#:   rough for continuation: the knee-550 limping branch and a grazing variant's branch stall
+#:   (steps halved to nothing) and lose their flip and fold (1e-9 loses the lower branch's
+#:   bifurcations).
 WALKER_TOLERANCES = {"method": "dop853", "rtol": 1e-9, "atol": 1e-11, **CHATTER_STOP}
 
 _BASE_NAMES = tuple(q.name for q in PARAMETERS)

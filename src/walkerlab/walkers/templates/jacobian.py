@@ -34,29 +34,18 @@ from __EQUATIONS__ import (FOOT0, IQ1, IQ2, IQ3, IQ6, IQ7, IQ8, IQ9, IQ10, NQ, N
                            kinematics, kinematics_jac, mass_forcing, mass_forcing_jac,
                            shank_frames, shank_frames_jac)
 from __WALKER_KERNELS__ import (EV_PER_KNEE, EV_PER_POINT, cholesky, cholesky_solve,  # noqa
+                                cholesky_solve_columns,
                                 contact_force, inputs, point_state)
 
 NZ = 2 * NQ          # columns of the derivatives of q', the shank frames and the foot points
 
 
 @numba.njit(cache=True)
-def frame_derivatives(q, u, p, dqd, dfr, work):
-    """∂q'/∂(q, u) into ``dqd`` (NQ × NZ) and ∂(shank frames)/∂(q, u) into ``dfr`` (36 × NZ);
-    ``work`` holds 2 NQ² + 72 NQ floats."""
-    Kq = borrowed(work[:NQ * NQ].reshape((NQ, NQ)))
-    Ku = borrowed(work[NQ * NQ:2 * NQ * NQ].reshape((NQ, NQ)))
-    Fq = borrowed(work[2 * NQ * NQ:2 * NQ * NQ + 36 * NQ].reshape((36, NQ)))
-    Fu = borrowed(work[2 * NQ * NQ + 36 * NQ:2 * NQ * NQ + 72 * NQ].reshape((36, NQ)))
-    kinematics_jac(q, u, p, Kq, Ku)
-    shank_frames_jac(q, u, p, Fq, Fu)
-    for i in range(NQ):
-        for j in range(NQ):
-            dqd[i, j] = Kq[i, j]
-            dqd[i, NQ + j] = Ku[i, j]
-    for i in range(36):
-        for j in range(NQ):
-            dfr[i, j] = Fq[i, j]
-            dfr[i, NQ + j] = Fu[i, j]
+def frame_derivatives(q, u, p, dqd, dfr):
+    """∂q'/∂(q, u) into ``dqd`` (NQ × NZ) and ∂(shank frames)/∂(q, u) into ``dfr`` (36 × NZ):
+    the generated derivatives write every entry of their column blocks in place."""
+    kinematics_jac(q, u, p, dqd[:, :NQ], dqd[:, NQ:])
+    shank_frames_jac(q, u, p, dfr[:, :NQ], dfr[:, NQ:])
 
 
 @numba.njit(cache=True)
@@ -150,20 +139,20 @@ def input_derivatives(x, s, p, dqd, fr, dfr, dw, work):
 
 
 # work space of the jacobian kernel, in floats
-_FRAME_WORK = 2 * NQ * NQ + 72 * NQ
 _POINT_WORK = 12 + 9 * NZ
 
 
 @K.jac_kernel
 def jac(x, s, p, J):
     n = x.size
-    size = (4 * NQ + 36 + NW + 12 + NQ * NZ + 36 * NZ + 3 * NQ * NQ + NQ * NW
-            + NW * n + NQ * n + _FRAME_WORK + _POINT_WORK)
+    size = (3 * NQ + 36 + 2 * NW + 12 + NQ * NZ + 36 * NZ + 3 * NQ * NQ + NQ * NW
+            + NW * n + NQ * n + _POINT_WORK)
     buf = np.empty(size)
     o = 0
     qd = borrowed(buf[o:o + NQ]); o += NQ
     fr = borrowed(buf[o:o + 36]); o += 36
     w = borrowed(buf[o:o + NW]); o += NW
+    live = borrowed(buf[o:o + NW]); o += NW       # 1.0 where a row of dw is not all zero
     scratch = borrowed(buf[o:o + 12]); o += 12
     f = borrowed(buf[o:o + NQ]); o += NQ
     ud = borrowed(buf[o:o + NQ]); o += NQ
@@ -175,36 +164,41 @@ def jac(x, s, p, J):
     B = borrowed(buf[o:o + NQ * NW].reshape((NQ, NW))); o += NQ * NW
     dw = borrowed(buf[o:o + NW * n].reshape((NW, n))); o += NW * n
     D = borrowed(buf[o:o + NQ * n].reshape((NQ, n))); o += NQ * n
-    col = borrowed(buf[o:o + NQ]); o += NQ
-    frame_work = borrowed(buf[o:o + _FRAME_WORK]); o += _FRAME_WORK
     point_work = borrowed(buf[o:o + _POINT_WORK])
     q = borrowed(x[:NQ])
     u = borrowed(x[NQ:2 * NQ])
     kinematics(q, u, p, qd)
     shank_frames(q, u, p, fr)
-    frame_derivatives(q, u, p, dqd, dfr, frame_work)
+    frame_derivatives(q, u, p, dqd, dfr)
     inputs(x, s, p, qd, fr, w, scratch)
     mass_forcing(q, u, p, w, M, f)
     cholesky(M)
     cholesky_solve(M, f, ud)
     mass_forcing_jac(q, u, p, w, ud, Rq, Ru, B)
     input_derivatives(x, s, p, dqd, fr, dfr, dw, point_work)
+    for l in range(NW):
+        live[l] = 0.0
+        for c in range(n):
+            if dw[l, c] != 0.0:
+                live[l] = 1.0
+                break
+    # D = B dw (+ Rq, Ru below); row by row, with the loads that are off this instant (a
+    # foot point in the air, a free knee: rows of dw that are zero) skipped, and each entry
+    # summed over l in ascending order as in the plain triple loop
     for i in range(NQ):
         for c in range(n):
-            acc = 0.0
-            for l in range(NW):
-                acc += B[i, l] * dw[l, c]
-            D[i, c] = acc
+            D[i, c] = 0.0
+        for l in range(NW):
+            if live[l] == 0.0:
+                continue
+            a = B[i, l]
+            for c in range(n):
+                D[i, c] += a * dw[l, c]
         for c in range(NQ):
             D[i, c] += Rq[i, c]
             D[i, NQ + c] += Ru[i, c]
     J[:, :] = 0.0
-    for c in range(n):
-        for i in range(NQ):
-            f[i] = D[i, c]
-        cholesky_solve(M, f, col)
-        for i in range(NQ):
-            J[NQ + i, c] = col[i]
+    cholesky_solve_columns(M, D, borrowed(J[NQ:2 * NQ]))
     for i in range(NQ):
         for c in range(NZ):
             J[i, c] = dqd[i, c]
@@ -218,7 +212,7 @@ def jac(x, s, p, J):
 @numba.njit(cache=True)
 def point_height_derivatives(x, p, k, dpos, dvel, work):
     """∂position and ∂velocity of foot point k by (q, u), 3 × NZ each (``work``: NQ + 36 +
-    36 NZ + NQ NZ + 9 + 3 NZ + _FRAME_WORK floats)."""
+    36 NZ + NQ NZ + 9 + 3 NZ floats)."""
     m = (x.size - 2 * NQ) // 4
     o = 0
     qd = borrowed(work[o:o + NQ]); o += NQ
@@ -229,17 +223,16 @@ def point_height_derivatives(x, p, k, dpos, dvel, work):
     vel = borrowed(work[o:o + 3]); o += 3
     rc = borrowed(work[o:o + 3]); o += 3
     drc = borrowed(work[o:o + 3 * NZ].reshape((3, NZ))); o += 3 * NZ
-    frame_work = borrowed(work[o:o + _FRAME_WORK])
     q = borrowed(x[:NQ])
     u = borrowed(x[NQ:2 * NQ])
     shank_frames(q, u, p, fr)
-    frame_derivatives(q, u, p, dqd, dfr, frame_work)
+    frame_derivatives(q, u, p, dqd, dfr)
     side = k // m
     point_state(fr, side, p, k, pos, vel, rc)
     point_derivatives(fr, dfr, side, p, k, rc, drc, dpos, dvel)
 
 
-_HEIGHT_WORK = NQ + 36 + 36 * NZ + NQ * NZ + 9 + 3 * NZ + _FRAME_WORK
+_HEIGHT_WORK = NQ + 36 + 36 * NZ + NQ * NZ + 9 + 3 * NZ
 
 
 @K.event_grad_kernel

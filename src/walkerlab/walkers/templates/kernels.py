@@ -74,6 +74,35 @@ def cholesky_solve(L, f, out):
 
 
 @numba.njit(cache=True)
+def cholesky_solve_columns(L, F, out):
+    """Solve L L^T out[:, c] = F[:, c] for every column c, with L from :func:`cholesky`.
+
+    Each column sees the operations of :func:`cholesky_solve` in the same order (so its
+    result is that of :func:`cholesky_solve`, bit for bit), but the columns advance
+    together: the innermost loop runs over independent columns, not along one column's
+    chain of subtractions and divisions."""
+    n, m = F.shape
+    for i in range(n):
+        for c in range(m):
+            out[i, c] = F[i, c]
+        for k in range(i):
+            a = L[i, k]
+            for c in range(m):
+                out[i, c] -= a * out[k, c]
+        d = L[i, i]
+        for c in range(m):
+            out[i, c] /= d
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            a = L[k, i]
+            for c in range(m):
+                out[i, c] -= a * out[k, c]
+        d = L[i, i]
+        for c in range(m):
+            out[i, c] /= d
+
+
+@numba.njit(cache=True)
 def solve_spd(M, f, out):
     """Solve M out = f for symmetric positive definite M (Cholesky, in place on M)."""
     cholesky(M)
