@@ -49,37 +49,33 @@ def _cases():
             ("2D walker, half map, with the slope column", half, zh, ("gamma",))]
 
 
-def _kernel_times(repeat: int, calls: int = 20_000) -> dict:
-    """Seconds per call of the 2D walker's right-hand side and Jacobian kernels (compiled
-    loops that perturb the state each call, so that no call can be skipped)."""
+def _call_loop(kernel):
+    """A compiled loop that calls ``kernel(x, s, p, out)`` n times, nudging the state each
+    time and summing one output entry, so that no call can be skipped."""
     import numba
+
+    @numba.njit
+    def loop(x, s, p, out, n):
+        acc = 0.0
+        flat = out.reshape(-1)
+        for _ in range(n):
+            x[0] += 1e-13
+            kernel(x, s, p, out)
+            acc += flat[-1]
+        return acc
+    return loop
+
+
+def _kernel_times(repeat: int, calls: int = 20_000) -> dict:
+    """Seconds per call of the 2D walker's right-hand side and Jacobian kernels."""
     rec = load_gait("2d_symmetric")
     w = rec.walker()
     x = np.array(rec.x, dtype=np.float64)
     s = w.consistent_discrete(x)
     p = w.parameter_vector()
-    rhs, jac = w.rhs, w.jac
-
-    @numba.njit
-    def loop_rhs(x, s, p, out, n):
-        acc = 0.0
-        for _ in range(n):
-            x[0] += 1e-13
-            rhs(x, s, p, out)
-            acc += out[-1]
-        return acc
-
-    @numba.njit
-    def loop_jac(x, s, p, out, n):
-        acc = 0.0
-        for _ in range(n):
-            x[0] += 1e-13
-            jac(x, s, p, out)
-            acc += out[-1, 0]
-        return acc
-
     times = {}
-    for name, loop, out in (("rhs", loop_rhs, np.empty(w.n)), ("jac", loop_jac, np.empty((w.n, w.n)))):
+    for name, kernel, out in (("rhs", w.rhs, np.empty(w.n)), ("jac", w.jac, np.empty((w.n, w.n)))):
+        loop = _call_loop(kernel)
         loop(x.copy(), s, p, out, 10)
         times[name + "_s"] = _best(lambda: loop(x.copy(), s, p, out, calls), repeat)[0] / calls
     return times
