@@ -21,16 +21,18 @@ def _scuffs(*pairs):
 #: the notebook's live values, as printed by its run
 LIVE = dict(
     strides={"2d_symmetric": 1.4645, "2d_limping": 1.6036},
-    mirror_errors={"2d_symmetric": 2.9e-13, "2d_limping": 1.2e-1},
+    mirror_errors={"2d_symmetric": 4e-10, "2d_limping": 1e-1},
     period2_closure=1.4e-12, period2_split=0.212,
     live_residual=5.8e-11,
     min_clearance=0.44e-3, grazing_clearance=1.2e-6,
     scuff_runs=[_scuffs((4.0e-3, .159), (5.7e-2, .139), (9.5e-2, .084)),
                 _scuffs((1.5e-2, .156), (1.1e-1, .111), (3.3e-2, .042)),
                 _scuffs((4.5e-2, .145), (1.1e-1, .077))],
-    correction=dict(rows=[dict(failed=False, offset=o, next_speed=r, next_speed_smooth=1.0)
-                          for o, r in ((1e-8, 5.4), (1e-7, 11.7))],
-                    vanishing=[], exponent=0.499, exponent_with_correction=0.499),
+    correction=dict(rows=[dict(failed=False, offset=o, next_speed=r, next_speed_smooth=q)
+                          for o, r, q in ((3.16e-9, 0.012, 3.44e-4), (1e-8, 0.0159, 4.79e-4),
+                                          (3.16e-8, 0.0211, 7.63e-4),
+                                          (1e-7, float("nan"), 1.3e-3))],
+                    vanishing=[], exponent=1.277, exponent_with_correction=1.277),
     fold_residual=2.6e-11, fold_multiplier_distance=2.4e-10,
 )
 
@@ -40,7 +42,9 @@ TODAY = {
     "P1.period": ("reproduced", []),
     "P1.bifdiagram": ("partial", ["I to IV on one walker (fold and pitchfork on the symmetric "
                                   "branch of the walker with III and IV)"]),
-    "P1.grazing_chaos": ("partial", ["past grazing a chaotic attractor (the walker keeps walking)"]),
+    "P1.grazing_chaos": ("partial", ["the stride map's correction past grazing is of square-root "
+                                     "order (exponent within 0.05 of 1/2)",
+                                     "past grazing a chaotic attractor (the walker keeps walking)"]),
     "P1.sway3d": ("reproduced", []),
     "P1.quasiperiodic": ("partial", ["no Neimark-Sacker bifurcation in the 2D walker"]),
     "P1.non2d_instability": ("reproduced", []),
@@ -133,16 +137,20 @@ def test_bifdiagram_can_fail_and_can_pass(results):
 
 
 def test_grazing_chaos_can_fail_and_can_pass(results):
+    square_root = {**LIVE["correction"], "exponent": 0.5, "exponent_with_correction": 0.5}
     v = judge(results, "P1.grazing_chaos", correction={**LIVE["correction"], "exponent": 0.6})
     assert ("the stride map's correction past grazing is of square-root order (exponent within "
             "0.05 of 1/2)") in failing(v) and len(failing(v)) == 2
+    v = judge(results, "P1.grazing_chaos", correction=square_root)
+    assert failing(v) == ["past grazing a chaotic attractor (the walker keeps walking)"]
     v = judge(results, "P1.grazing_chaos", grazing_clearance=2e-5)
     assert failing(v)[0].startswith("a stable gait reaches grazing")
 
     def keeps_walking(stored):
         for run in stored["past"]:
             run["error"] = None
-    v = judge(_changed(results, "paper1-soft-knee-grazing", keeps_walking), "P1.grazing_chaos")
+    v = judge(_changed(results, "paper1-soft-knee-grazing", keeps_walking), "P1.grazing_chaos",
+              correction=square_root)
     assert failing(v) == [] and v.status == "reproduced"
 
 
