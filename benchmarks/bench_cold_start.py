@@ -6,8 +6,11 @@ are recorded with their start and end times. Compilations nest (compiling a func
 compiles the functions it calls that are not yet compiled), so each compiled function is
 reported with its *own* time: its event's duration minus the durations of the compilations
 nested inside it. The table lists the functions by own time, largest first; their sum is
-the process's whole compile time. It is the measurement behind issue #28's cold-start goal
-(a new process ready in 30 s): which compiled pieces would have to shrink or go.
+the process's whole compile time. For the integrator core it also reports numba's own
+time per compiler pass (type inference, inlining of its ``inline='always'`` helpers,
+lowering to LLVM), with the compilations nested inside each pass included. It is the
+measurement behind issue #28's cold-start goal (a new process ready in 30 s): which compiled
+pieces would have to shrink or go.
 
 Run:  .venv/bin/python benchmarks/bench_cold_start.py [--top 15] [--out build/benchmarks]
 Writes ``cold_start.json`` and prints a table.
@@ -52,7 +55,14 @@ t_import = time.perf_counter() - t0
 th, dth = wl.models.GARCIA_FIXED_POINT_0009
 x0 = np.array([th, dth, 2 * th, (1 - np.cos(2 * th)) * dth])
 wl.integrate(wl.models.simplest_walker(), x0, 10.0, terminal={"heelstrike": 1})
-json.dump(dict(total=time.perf_counter() - t0, import_s=t_import, spans=spans), sys.stdout)
+total = time.perf_counter() - t0
+from walkerlab.hybrid.engine import loop
+passes = {}
+for sig in loop.integrate_core.signatures:
+    for pipeline in loop.integrate_core.get_metadata(sig).get("pipeline_times", {}).values():
+        for name, t in pipeline.items():
+            passes[name] = passes.get(name, 0.0) + t.run
+json.dump(dict(total=total, import_s=t_import, spans=spans, core_passes=passes), sys.stdout)
 """
 
 
@@ -91,7 +101,9 @@ def main(argv=None) -> int:
                import_and_first_call_s=child["total"], import_s=child["import_s"],
                compile_s=compile_s, functions=len(own),
                measured=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-               own_seconds=[dict(function=k, seconds=v) for k, v in rows])
+               own_seconds=[dict(function=k, seconds=v) for k, v in rows],
+               integrate_core_passes=dict(sorted(child["core_passes"].items(),
+                                                 key=lambda kv: -kv[1])))
     Path(args.out).mkdir(parents=True, exist_ok=True)
     (Path(args.out) / "cold_start.json").write_text(json.dumps(out, indent=1))
     print(f"new process on an empty cache: {wall:.1f} s wall; import and first integration "
@@ -99,6 +111,9 @@ def main(argv=None) -> int:
           f"{len(own)} functions")
     for name, sec in rows[:args.top]:
         print(f"  {sec:7.2f} s  {100 * sec / compile_s:5.1f} %  {name}")
+    print("integrate_core's compiler passes (nested compilations of its callees included):")
+    for name, sec in list(out["integrate_core_passes"].items())[:5]:
+        print(f"  {sec:7.2f} s  {name}")
     return 0
 
 
