@@ -903,7 +903,7 @@ def _locate(prob, a, step, name, fa, fb, tol, max_iter, iterations: int = 20,
         if not lo < sigma < hi:
             sigma = 0.5 * (lo + hi)
         u_trial = a.u + sigma * a.tangent
-        seed = a.jacobian if best is None else best.jacobian      # the nearest solved point's
+        seed = a.jacobian if best is None else best.jacobian      # the last solved point's
         try:
             u, ev, J, _ = prob.correct(u_trial, a.tangent, tol, max_iter, seed)
         except failures:
