@@ -1,1 +1,2 @@
-"""Multibody mechanics: the walker equations by Kane's method and code generation."""
+"""Multibody mechanics: code generation (sympy → numba modules) and the dry-friction
+(stick–slip) law of a contact point, for kernels (:mod:`walkerlab.mechanics.friction`)."""
