@@ -7,7 +7,7 @@ import pytest
 import walkerlab as wl
 from walkerlab.conformance import ConformanceError, check_kernels, check_monodromy
 from walkerlab.models import (bouncing_ball, braille_printer, hopping_robot, period_one_orbits,
-                              simplest_walker)
+                              simplest_walker, stick_slip_cycle, stick_slip_oscillator)
 
 TIGHT = {"rtol": 1e-12, "atol": 1e-14}
 
@@ -43,20 +43,45 @@ def printer_case():
 
 
 def hopper_case():
-    """The unstable period-1 hop of the robot, on its touchdown section (full state)."""
+    """The unstable period-1 hop of the robot, on its touchdown section. The foot's speed is
+    left out: the plastic touchdown sets it to zero and stance keeps it there, so another
+    value is not a state of the robot, and with the foot on the ground at liftoff a downward
+    one touches down again at once: the map is not differentiable along it."""
     system = hopping_robot()
     strobe = wl.PoincareMap(system, "strobe", free=("y", "v", "yf", "vf"),
                             reference={"theta": 4.5}, t_max=5, integrator=TIGHT)
     orbit = wl.find_periodic_orbit(strobe, [0.2441, -0.0539, 0.0709, -0.2066])
     x = next(e.x_after for e in orbit.trajectory.events if e.name == "touchdown")
     pmap = wl.PoincareMap(system, "touchdown", s0={"contact": 1}, t_max=5,
-                          min_return_time=0.01, integrator=TIGHT)
+                          min_return_time=0.01, free=("y", "v", "yf", "theta"), reference=x,
+                          integrator=TIGHT)
     x_mid = orbit.x                                   # mid-flight
-    return system, pmap, wl.find_periodic_orbit(pmap, x).z, x_mid, ["ell", "k", "Fa"]
+    return system, pmap, wl.find_periodic_orbit(pmap, x[[0, 1, 2, 4]]).z, x_mid, \
+        ["ell", "k", "Fa"]
+
+
+def stick_slip_case():
+    """The block on the belt, on its sticking section (full state: after the reset the block
+    moves with the belt and the anchor carries the slip force), from the exact cycle."""
+    system = stick_slip_oscillator()
+    m, k, c, vb, N, mus, mu, kt, ct = system.default_parameters()
+    z = [stick_slip_cycle(system).x_stick, vb, -mu * N / kt]
+    pmap = wl.PoincareMap(system, "stick", s0={"mode": 0, "sense": 1}, t_max=5,
+                          min_return_time=0.01, integrator=TIGHT)
+    x_mid = wl.integrate(system, z, 0.1, options=TIGHT).x          # sticking
+    return (system, pmap, wl.find_periodic_orbit(pmap, z).z, x_mid,
+            list(system.parameter_names))
 
 
 FACTORIES = {"simplest_walker": garcia_case, "bouncing_ball": ball_case,
-             "braille_printer": printer_case, "hopping_robot": hopper_case}
+             "braille_printer": printer_case, "hopping_robot": hopper_case,
+             "stick_slip_oscillator": stick_slip_case}
+
+#: the difference step of the monodromy check where the default does not suit the model's
+#: scales: the block's anchor stretch is about 3e-5 m, and the default step (6e-6 m, the
+#: relative step with a floor of 1) moves its force by 12 % of the slip force, where the
+#: map's curvature makes a truncation error of 2e-4; 1e-6 balances it with the noise (4e-7)
+FD_STEP = {"stick_slip_oscillator": 1e-6}
 
 
 @pytest.fixture(scope="module", params=sorted(FACTORIES))
@@ -72,8 +97,10 @@ def test_derivative_kernels_match_finite_differences(case):
 
 
 def test_saltation_monodromy_matches_finite_differences_of_the_return_map(case):
-    _, pmap, z, _, params = case
-    report = check_monodromy(pmap, z, params=params)
+    system, pmap, z, _, params = case
+    report = check_monodromy(pmap, z, params=params,
+                             **({"fd_step": FD_STEP[system.name]} if system.name in FD_STEP
+                                else {}))
     assert {"monodromy", "param_jacobian", "trivial_multiplier"} <= set(report.errors)
     report.assert_ok()
 

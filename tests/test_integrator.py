@@ -157,6 +157,23 @@ def test_smooth_accuracy_and_dense_output(method, rtol, err):
     assert tr.status == "end" and tr.t == 20.0
 
 
+def test_every_output_time_is_returned_when_an_event_ends_the_run_within_rounding():
+    """A run to the time of an event, as an earlier run's log gives it: the event is located
+    within rounding of t_end (here 1 ulp before it), and the output time t_end itself used to be
+    dropped silently. It coincides with the event, so it gets the state before the reset."""
+    block = wl.models.stick_slip_oscillator()
+    tight = {"rtol": 1e-12, "atol": 1e-14}
+    x0 = [0.014841928423711851, 0.2, -0.3 * 9.81 / 1e5]
+    t_end = wl.integrate(block, x0, 1.0, options=tight).events[0].t
+    te = np.linspace(0.0, t_end, 101)
+    tr = wl.integrate(block, x0, t_end, t_eval=te, options=tight)
+    event = tr.events[0]
+    assert 0.0 <= t_end - event.t <= 10 * np.spacing(t_end)     # the case this test is for
+    assert tr.x_eval.shape == (101, 3) and np.array_equal(tr.t_eval, te)
+    assert np.array_equal(tr.s_eval[-1], event.s_before)
+    assert np.allclose(tr.x_eval[-1], event.x_before, rtol=0, atol=1e-15)
+
+
 def test_results_are_bit_identical_across_runs(garcia, garcia_orbit):
     a = wl.integrate(garcia, garcia_orbit.z, 40.0, stm=True, param_sensitivity=["gamma"])
     b = wl.integrate(garcia, garcia_orbit.z, 40.0, stm=True, param_sensitivity=["gamma"])
@@ -310,20 +327,30 @@ def test_a_held_pending_guard_crossing_unseen_still_fires():
     for. A liftoff guard held below zero after its touchdown that ends the first
     sub-interval past zero is then refined from the sub-interval's start, as the earlier
     rule did (it may land on the rounding error, as documented): the contact still ends.
-    (One reset to exactly zero is not pending-armed at all and is missed with extrema off,
-    by either rule.) Touchdown speeds vary so that the touchdowns fall at various points of
-    the steps; steps of at most 4e-5 s against a contact of 9e-6 s."""
-    a, depth, held = 100.0, 1e-9, 0
+    A reset that leaves the guard at zero or above it is not pending-armed; with extrema off
+    its liftoff is not searched for, and the run stops with a ZenoError of kind "at_zero"
+    (it used to lose the liftoff silently: the mass rose in contact mode). Touchdown speeds
+    vary so that the touchdowns fall at various points of the steps; steps of at most 4e-5 s
+    against a contact of 9e-6 s."""
+    a, depth, held, at_zero = 100.0, 1e-9, 0, 0
     for k in range(100):
         v0 = -1e-3 * (1 + 0.0013 * k)
         x0 = [v0 * v0 / (2 * a) - depth, v0, 0.3]
-        tr = wl.integrate(ROUNDED_DIP, x0, 0.001, detect_extrema=False, max_step=4e-5)
+        try:
+            tr = wl.integrate(ROUNDED_DIP, x0, 0.001, detect_extrema=False, max_step=4e-5)
+        except wl.ZenoError as err:
+            tr = err.trajectory
+            assert err.kind == "at_zero" and "with detect_extrema off" in str(err), x0
+            assert tr.events.sequence() == ["touchdown"], x0
+            assert ROUNDED_DIP.h(tr.events.x_after[0], tr.events.s_after[0])[2] >= 0.0, x0
+            at_zero += 1
+            continue
         e = tr.events
         assert e.sequence()[:1] == ["touchdown"], x0
-        if ROUNDED_DIP.h(e.x_after[0], e.s_after[0])[2] < 0.0:
-            held += 1
-            assert e.sequence() == ["touchdown", "liftoff"], x0
-    assert held >= 1
+        assert ROUNDED_DIP.h(e.x_after[0], e.s_after[0])[2] < 0.0, x0
+        held += 1
+        assert e.sequence() == ["touchdown", "liftoff"], x0
+    assert held >= 1 and at_zero >= 1
 
 
 def test_a_held_pending_guard_does_not_fire_inside_its_blanking():

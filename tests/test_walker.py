@@ -236,21 +236,27 @@ def test_foot_point_velocities_are_the_rate_of_change_of_their_positions(name):
 def test_a_collapsing_walker_stops_on_its_contact_chatter():
     """Kicked back hard (u1 − 0.3 m/s), the 2D walker collapses and its stance foot
     chatters on the ground. The walker maps' chatter stop (``CHATTER_STOP`` in
-    ``WALKER_TOLERANCES``) ends the stride with a ZenoError after about 1200 events; without
-    it the same motion runs on to t_max through about 62 000 events. The motion up to the
-    stop is the same."""
+    ``WALKER_TOLERANCES``) ends the stride with a ZenoError after about 1200 events. Without
+    it the same motion chatters on, with its feet on the ground, until the step limit: a
+    touchdown that a liftoff's reset leaves at exactly zero fires at that instant. (It used to
+    be lost: the toe sank through the ground, 44.8 m deep at t_max.) The motion up to the stop
+    is the same."""
     rec = load_gait("2d_limping")
     walker = rec.walker()
     fmap = rec.map(walker)
     z = _kicked_back(rec, fmap)
     with pytest.raises(wl.ZenoError, match="200 consecutive event instants") as stopped:
         fmap.evaluate(z)
+    assert stopped.value.kind == "accumulation"
     a = stopped.value.trajectory
-    with pytest.raises(wl.SectionError) as unstopped:
-        rec.map(walker, integrator={"zeno_dt": 1e-9, "zeno_count": 1000}).evaluate(z)
+    with pytest.raises(wl.MaxStepsError) as unstopped:
+        rec.map(walker, integrator={"zeno_dt": 1e-9, "zeno_count": 1000,
+                                    "max_steps": 100_000}).evaluate(z)
     b = unstopped.value.trajectory
     assert len(a.events) < 2000 and len(b.events) > 20 * len(a.events)
     assert np.array_equal(a.events.t, b.events.t[:len(a.events)])
+    heights = walker.foot_points(b.x)[0][:, 2]
+    assert np.all(np.abs(heights) < 1e-4), heights
     # Newton shooting treats a collapsing start like one that does not return
     with pytest.raises(wl.ConvergenceError, match="initial guess does not return"):
         wl.find_periodic_orbit(fmap, z)

@@ -27,7 +27,7 @@ from .analysis import (Bifurcation, Branch, BranchPoint, BranchRecord, CentreMan
                        stroboscopic_samples, switch_branch, taylor_coefficients)
 from .errors import (ContinuationError, ConvergenceError, EventError, SweepError,
                      IntegrationError, MaxStepsError, ModelError, NonFiniteStateError,
-                     SectionError, StepSizeError, WalkerlabError, ZenoError,
+                     SectionError, SlidingError, StepSizeError, WalkerlabError, ZenoError,
                      MotionEndedError)
 from .hybrid import (Event, EventLog, EventRecord, HybridSystem, Integrator, IntegratorOptions,
                      Parameter, Trajectory, integrate)
@@ -43,7 +43,8 @@ __all__ = [
     "Integrator", "IntegratorOptions", "LineFit", "LyapunovSpectrum", "Map", "MapEvaluation",
     "MaxStepsError", "ModelError", "Natural", "NaturalBranch", "NonFiniteStateError",
     "Parameter", "PeriodicOrbit", "PoincareMap", "PowerLawFit", "PseudoArclength",
-    "RationalApproximation", "MotionEndedError", "SectionError", "StepAcross", "StepSizeError", "SweepError",
+    "RationalApproximation", "MotionEndedError", "SectionError", "SlidingError", "StepAcross",
+    "StepSizeError", "SweepError",
     "Trajectory", "WalkerlabError", "ZenoError", "centre_manifold", "closest_rational",
     "continuation", "contraction_rate", "control", "correction_order", "errors",
     "find_periodic_orbit", "fit_invariant_curve", "fit_rotation_curve", "integrate",

@@ -6,7 +6,8 @@ integrating carry the partial result as ``error.trajectory``, so nothing compute
 """
 
 __all__ = ["WalkerlabError", "ModelError", "IntegrationError", "StepSizeError",
-           "MaxStepsError", "NonFiniteStateError", "EventError", "ZenoError", "SectionError",
+           "MaxStepsError", "NonFiniteStateError", "EventError", "ZenoError", "SlidingError",
+           "SectionError",
            "ConvergenceError", "ContinuationError", "SweepError"]
 
 
@@ -49,7 +50,36 @@ class EventError(IntegrationError):
 
 
 class ZenoError(EventError):
-    """Chattering: events accumulate in time (a Zeno sequence) without the state settling."""
+    """Chattering: events accumulate in time (a Zeno sequence) without the state settling.
+
+    Attributes
+    ----------
+    kind : str
+        How it was detected: ``"accumulation"`` (``zeno_count`` event instants closer than
+        ``zeno_dt``), ``"unarmed_return"`` (an event came back through its guard before it
+        could arm) or ``"at_zero"`` (an event another reset left at its guard crossed it
+        with no point on the side it crosses from), or ``""`` when not known.
+    """
+
+    def __init__(self, *args, kind: str = ""):
+        super().__init__(*args)
+        self.kind = kind
+
+
+class SlidingError(ZenoError):
+    """The motion slides on a switching surface (Filippov sliding): on both sides of the
+    surface the vector field points into it, so the events can only switch back and forth.
+
+    Attributes
+    ----------
+    surface : str
+        The event whose guard the motion sits on and which the vector field of the mode it
+        is in carries across at once.
+    """
+
+    def __init__(self, *args, kind: str = "", surface: str = ""):
+        super().__init__(*args, kind=kind)
+        self.surface = surface
 
 
 class SectionError(IntegrationError):

@@ -15,7 +15,7 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import (EventError, IntegrationError, MaxStepsError, ModelError,
-                      NonFiniteStateError, StepSizeError, ZenoError)
+                      NonFiniteStateError, SlidingError, StepSizeError, ZenoError)
 from ..validation import is_real
 from . import kernels as K
 from .engine import integrate_core, layout
@@ -25,7 +25,7 @@ from .system import HybridSystem
 from .tableaus import tableau
 from .trajectory import EventLog, Trajectory
 
-__all__ = ["Integrator", "IntegratorOptions", "integrate"]
+__all__ = ["Integrator", "IntegratorOptions", "integrate", "sliding_surface"]
 
 _EPS = float(np.finfo(float).eps)
 def kernel_args(system: HybridSystem):
@@ -290,15 +290,8 @@ class Integrator:
             return traj
         where = f"model {system.name!r} at t = {t:.17g}"
         if status == layout.STATUS_ZENO:
-            ev = names[int(info[layout.N_ERR_EVENT])]
-            raise ZenoError(f"{where}: event {ev!r} chatters (a Zeno sequence): its bounces "
-                            f"fell below event_tol={o.event_tol:g} or {o.zeno_count} "
-                            f"consecutive event instants came less than {o.zeno_dt:g} "
-                            "apart. If these are the model's own integrator_defaults (as a "
-                            "walker's chatter stop is), the model ends here by design, e.g. a "
-                            "collapse with a foot bouncing on the ground. Otherwise add a rule "
-                            "that ends the sequence (e.g. a resting contact below an impact "
-                            "speed), lower event_tol, or raise zeno_count.", traj)
+            raise _zeno_error(system, o, traj, where, int(info[layout.N_ERR_EVENT]),
+                              int(info[layout.N_ERR_KIND]))
         if status == layout.STATUS_STEP_TOO_SMALL:
             raise StepSizeError(f"{where}: the step size fell below the time resolution; the "
                                 "vector field is singular or extremely stiff there, or rtol/atol "
@@ -315,6 +308,83 @@ class Integrator:
                                       "at or next to this state); check the model's parameters "
                                       "and the vector field near traj.x.", traj)
         raise IntegrationError(f"{where}: integration failed with status {status}", traj)
+
+
+_ZENO_ADVICE = ("If these are the model's own integrator_defaults (as a walker's chatter stop "
+                "is), the model ends here by design, e.g. a collapse with a foot bouncing on "
+                "the ground. Otherwise add a rule that ends the sequence (e.g. a resting "
+                "contact below an impact speed)")
+
+
+def sliding_surface(system: HybridSystem, x, s, p, event_tol: float, along=None):
+    """The event whose guard the state sits on and which the vector field carries across at
+    once, or ``None``.
+
+    An event with a direction whose value is within ``event_tol`` of zero at ``(x, s)``, whose
+    rate ``∂h/∂x · f`` points across its guard and, if ``along`` (a gradient, e.g. that of the
+    event whose reset led here) is given, whose gradient is parallel to it (the same surface,
+    to 1e-6 in the cosine). Returned as ``(name, rate)``, the one with the largest rate. After
+    a reset across a switching surface, such an event means that the flow on the new side
+    points back into the surface too: Filippov sliding."""
+    h = system.h(x, s, p)
+    f = system.f(x, s, p)
+    best = None
+    for i, e in enumerate(system.events):
+        if e.direction == 0 or not abs(h[i]) <= event_tol:
+            continue
+        grad = system.event_gradient(i, x, s, p)
+        if along is not None:
+            norms = np.linalg.norm(grad) * np.linalg.norm(along)
+            if not (norms > 0 and abs(grad @ along) >= (1 - 1e-6) * norms):
+                continue
+        rate = float(grad @ f)
+        if e.direction * rate > 0.0 and (best is None or abs(rate) > abs(best[1])):
+            best = (e.name, rate)
+    return best
+
+
+def _zeno_error(system, o, traj, where, event, kind_code) -> ZenoError:
+    """The typed error of a Zeno stop: a SlidingError where the last reset left the motion on
+    a surface that its new vector field crosses back at once, else a ZenoError whose message
+    says how the stop was detected."""
+    names = system.event_names
+    kind = layout.ZENO_KINDS.get(kind_code, "")
+    ev = names[event] if event >= 0 else "?"
+    last = traj.events[-1] if len(traj.events) else None
+    if last is not None and np.array_equal(traj.x, last.x_after):
+        slide = sliding_surface(system, traj.x, traj.s, traj.p, o.event_tol,
+                                along=system.event_gradient(last.index, last.x_before,
+                                                            last.s_before, traj.p))
+        if slide is not None:
+            surface, rate = slide
+            return SlidingError(
+                f"{where}: the motion slides on the surface of event {surface!r}: the reset of "
+                f"{last.name!r} put it there, crossing the surface with rate "
+                f"{last.transversality:.3g}, and the vector field on the new side carries it "
+                f"back across at once (rate {rate:.3g}), so both sides' vector fields point "
+                "into the surface (Filippov sliding) and the events can only switch back and "
+                "forth. Give the model a mode that holds the motion on the surface and an "
+                "event that leaves it when the vector field allows (a stick phase: see "
+                "walkerlab.mechanics.friction and walkerlab.models.stick_slip_oscillator).",
+                traj, kind=kind, surface=surface)
+    if kind == "accumulation":
+        what = (f"event {ev!r} chatters: {o.zeno_count} consecutive event instants came less "
+                f"than {o.zeno_dt:g} s apart (a Zeno sequence)")
+        fix = ", lower event_tol, or raise zeno_count."
+    elif kind == "unarmed_return":
+        what = (f"event {ev!r} came back through its guard before it could arm: its reset "
+                f"sent the motion back less than event_tol={o.event_tol:g} (a bounce below "
+                "event_tol, a Zeno sequence)")
+        fix = ", or lower event_tol."
+    else:
+        made = f" by the reset of {last.name!r}" if last is not None else ""
+        what = (f"event {ev!r}, left at its guard{made}, was carried more than "
+                f"event_tol={o.event_tol:g} past it, and with detect_extrema off no "
+                "excursion to the side it crosses from was searched for: it crossed at that "
+                "instant (a bounce below the rounding level, a Zeno point) or after a dip "
+                "that was not seen")
+        fix = "; turn detect_extrema on to tell them apart."
+    return ZenoError(f"{where}: {what}. {_ZENO_ADVICE}{fix}", traj, kind=kind)
 
 
 def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, t_eval=None,

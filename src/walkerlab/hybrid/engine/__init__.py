@@ -57,6 +57,18 @@ Algorithm
   made) has its crossing refined from the sub-interval's start, as before; a guard at
   rest at its zero (rate below the rounding level of the 2e-7 s difference) is armed at
   any depth; a held event is not searched in a sub-interval that starts in its blanking.
+* At zero: a pending event that an event instant (or the start of the run) leaves at its
+  guard, or past it by at most ``event_tol`` — not on the side it crosses from, so not armed
+  — and that the first sample sub-interval after that instant carries more than
+  ``event_tol`` past its guard is searched for an excursion to the side it crosses from; with
+  one, it arms and the crossing is refined from there; without one, the flow carried it
+  across at that instant, and it fires there. (It used to be lost: a walker's toe that a
+  liftoff at the rounding level left at exactly zero sank through the ground.) A motion
+  that slides on a switching surface therefore switches back and forth at one instant until
+  the Zeno stop below, which the caller reports as a
+  :class:`~walkerlab.errors.SlidingError`. With ``detect_extrema`` off no excursion is
+  searched for, and such an event is a Zeno stop of its own kind. Caveat: a guard that
+  drifts away from zero more slowly than that first sub-interval is not covered.
 * Continuing a run: the arming state can be passed in (``armed0``: 1 armed, 0 disarmed,
   2 pending, −1 by the rule above) and is returned, so that a run split into pieces
   detects exactly the events of the unsplit run. A pending event given on its
@@ -67,7 +79,10 @@ Algorithm
   previous one (events applied in the same instant count once), stop the run with a Zeno
   status (the caller raises a typed error); so does
   an event whose reset sent the motion back towards the side it crosses from (a bounce)
-  but which crosses its guard again before it could arm (bounces below ``event_tol``).
+  but which crosses its guard again before it could arm (bounces below ``event_tol``), and
+  the at-zero case above with extrema off. Each has its own kind (``info[N_ERR_KIND]``,
+  :data:`~.layout.ZENO_KINDS`) and message. A real event of the same sample sub-interval
+  before the unseen crossing went ``event_tol`` past its guard fires instead of the stop.
 """
 
 import warnings

@@ -6,7 +6,7 @@ import numpy as np
 import numba as nb
 
 from .layout import (ARM_ARMED, ARM_PENDING, F_EVENT_TOL, F_SIMUL_TOL, F_TIME_TOL, I_EXTREMA,
-                     I_SAMPLES)
+                     I_SAMPLES, ZENO_AT_ZERO, ZENO_UNARMED_RETURN)
 from .stepper import dense_eval
 
 
@@ -68,6 +68,21 @@ def _refine_root(events, kind, Dc, Y0, n, s, p, xw, hw, i, d, ta, ha, tb, hb, to
             if side == 1:
                 hb *= 0.5
             side = 1
+    return tb
+
+
+@nb.njit(cache=True)
+def _level_theta(events, kind, Dc, Y0, n, s, p, xw, hw, i, d, ta, tb, level, tol):
+    """Bisection for where ``d*h_i`` first exceeds ``level`` in [ta, tb], given
+    ``d*h_i(ta) <= level < d*h_i(tb)`` (returns the θ past it)."""
+    for _ in range(200):
+        if tb - ta <= tol:
+            break
+        tm = 0.5 * (ta + tb)
+        if d * _event_at(events, kind, Dc, Y0, tm, n, s, p, xw, hw, i) > level:
+            tb = tm
+        else:
+            ta = tm
     return tb
 
 
@@ -264,9 +279,11 @@ def _simultaneous(cand_flag, cand_theta, window):
 
 
 @nb.njit(cache=True, inline='always')
-def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, ws):
+def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, fresh, ws):
     """Scan the accepted step from ``t`` to ``t + h`` (dense-output coefficients in
     ``ws.Dc``, from ``ws.Y``) for event roots.
+
+    ``fresh``: the step starts at an event instant or at the start of the run.
 
     Samples the event functions at ``iopts[I_SAMPLES]`` sub-intervals (into ``ws.hs``, with
     their time derivatives in ``ws.hd`` where an interior extremum may matter), arms events
@@ -281,8 +298,13 @@ def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, ws):
     theta_g : float
         The step fraction of the latest of the instant's roots (1.0 if none).
     zeno_event : int
-        An event that came back through its guard unarmed after a bounce (a Zeno
-        sequence), or -1.
+        An event that crossed its guard unseen, or -1: one that came back through it unarmed
+        after a bounce, or one that another reset left at its guard and that was carried
+        more than ``event_tol`` past it without a point on the side it crosses from. A real
+        event of the same sub-interval before the guard went ``event_tol`` past its zero
+        fires instead (and ``zeno_event`` is -1).
+    zeno_kind : int
+        ``ZENO_UNARMED_RETURN`` or ``ZENO_AT_ZERO`` (:mod:`.layout`), or 0.
     """
     n = ws.xs.size
     m = directions.size
@@ -299,6 +321,8 @@ def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, ws):
     found = False
     theta_g = 1.0
     zeno_event = -1
+    zeno_kind = 0
+    theta_z = 1.0
     for i in range(m):
         hs[0, i] = hcur[i]
         armed_scan[i] = armed[i]
@@ -352,12 +376,22 @@ def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, ws):
                 # crosses from, whether or not the sampled rates show it
                 held_across = (held[i] and d * a < 0.0 and d * b >= 0.0
                                and t + ta * h >= blank_until[i])
+                # a pending event that the instant this step starts at (another reset, or
+                # the start of the run) left at its guard, or past it by at most event_tol
+                # (rounding, not a crossing), and that the step's first sub-interval carries
+                # more than event_tol past it: unless the sub-interval has an excursion to
+                # the side it crosses from (then it crosses after it), the flow carried it
+                # across at that instant, and it fires there (with extrema off no excursion
+                # is searched for: a Zeno stop, rather than a guess)
+                at_zero_across = (fresh and j == 0 and pending[i] and not held[i] and d != 0
+                                  and 0.0 <= d * a <= event_tol and d * b > event_tol
+                                  and t >= blank_until[i])
                 if extrema:
                     for sgn in (1, -1):
                         if d != 0 and sgn != -d:
                             continue
-                        if not (held_across or (sgn * hd[j, i] > 0.0
-                                                and sgn * hd[j + 1, i] < 0.0)):
+                        if not (held_across or at_zero_across
+                                or (sgn * hd[j, i] > 0.0 and sgn * hd[j + 1, i] < 0.0)):
                             continue
                         # the search may stop once sgn*h exceeds event_tol (strictly):
                         # a crossing is refined from there or from the extremum,
@@ -383,8 +417,20 @@ def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, ws):
                                                  d, ta, a, tb, b, tol_theta)
                     cand_flag[i] = True
                     continue
-                if leaving[i] and d * b > event_tol:
-                    zeno_event = i          # came back through the guard unarmed
+                if at_zero_across and extrema:
+                    armed_scan[i] = True
+                    cand_theta[i] = ta
+                    cand_flag[i] = True
+                    continue
+                if at_zero_across or (leaving[i] and d * b > event_tol):
+                    # crossed unseen: at its zero with extrema off, or back through the
+                    # guard unarmed after a bounce; θ where it went event_tol past its zero
+                    th_z = _level_theta(events, kind, Dc, Y, n, s, p, xs, hw, i, d, ta, tb,
+                                        event_tol, tol_theta)
+                    if zeno_event < 0 or th_z < theta_z:
+                        zeno_event = i
+                        zeno_kind = ZENO_AT_ZERO if at_zero_across else ZENO_UNARMED_RETURN
+                        theta_z = th_z
                 if d == 0:
                     armed_scan[i] = abs(b) > event_tol
                 else:
@@ -422,11 +468,21 @@ def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, ws):
                     cand_theta[i] = _refine_root(events, kind, Dc, Y, n, s, p, xs, hw,
                                                  i, sgn, ta, a, tm, hm, tol_theta)
                     cand_flag[i] = True
+        if zeno_event >= 0:
+            # the scan stops here: a real event of this sub-interval before the guard went
+            # event_tol past its zero fires instead of the Zeno stop
+            for i in range(m):
+                if cand_flag[i] and not cand_theta[i] < theta_z:
+                    cand_flag[i] = False
         for i in range(m):
             if cand_flag[i]:
                 found = True
         if found:
+            zeno_event = -1
+            zeno_kind = 0
+            break
+        if zeno_event >= 0:
             break
     if found:
         theta_g = _simultaneous(cand_flag, cand_theta, simul_tol / h)
-    return found, theta_g, zeno_event
+    return found, theta_g, zeno_event, zeno_kind

@@ -30,6 +30,20 @@ N_IOPTS = 7
 # capabilities: which derivative kernels the model provides
 C_JAC, C_RHS_P, C_EGRAD, C_EGRAD_P, C_RJAC, C_RJAC_P = range(6)
 N_CAPS = 6
-# counters returned in `info`
-(N_STEPS, N_ACCEPTED, N_REJECTED, N_RHS, N_EVENTS, N_ERR_EVENT) = range(6)
-N_INFO = 6
+# counters returned in `info` (N_ERR_EVENT, N_ERR_KIND: the event and kind of a Zeno stop)
+(N_STEPS, N_ACCEPTED, N_REJECTED, N_RHS, N_EVENTS, N_ERR_EVENT, N_ERR_KIND) = range(7)
+N_INFO = 7
+
+# the three ways a Zeno stop is detected (``info[N_ERR_KIND]``)
+#: ``zeno_count`` consecutive event instants, each less than ``zeno_dt`` after the previous one
+ZENO_ACCUMULATION = 1
+#: an event whose reset sent the motion back towards the side it crosses from came back
+#: through its guard before it could arm (a bounce below ``event_tol``)
+ZENO_UNARMED_RETURN = 2
+#: an event that an event instant left at its guard (at zero, or past it by at most
+#: ``event_tol``) was carried more than ``event_tol`` past it with ``detect_extrema`` off, so
+#: that no excursion to the side it crosses from was searched for (with it on, such an event
+#: fires at that instant)
+ZENO_AT_ZERO = 3
+ZENO_KINDS = {ZENO_ACCUMULATION: "accumulation", ZENO_UNARMED_RETURN: "unarmed_return",
+              ZENO_AT_ZERO: "at_zero"}

@@ -17,9 +17,10 @@ from .guards import arm_at_start, scan_step
 from .jumps import apply_events
 from .layout import (ARM_ARMED, ARM_DISARMED, ARM_PENDING, F_ATOL, F_EVENT_TOL, F_HMAX,
                      F_RTOL, F_T0, F_TEND, F_ZENO_DT, I_MAX_EVENTS, I_MAX_STEPS, I_SAMPLES,
-                     I_SAVE_STEPS, I_ZENO_COUNT, N_ACCEPTED, N_ERR_EVENT, N_REJECTED, N_RHS,
-                     N_STEPS, STATUS_END, STATUS_MAX_EVENTS, STATUS_MAX_STEPS,
-                     STATUS_NONFINITE, STATUS_STEP_TOO_SMALL, STATUS_TERMINAL, STATUS_ZENO)
+                     I_SAVE_STEPS, I_ZENO_COUNT, N_ACCEPTED, N_ERR_EVENT, N_ERR_KIND, N_REJECTED,
+                     N_RHS, N_STEPS, STATUS_END, STATUS_MAX_EVENTS, STATUS_MAX_STEPS,
+                     STATUS_NONFINITE, STATUS_STEP_TOO_SMALL, STATUS_TERMINAL, STATUS_ZENO,
+                     ZENO_ACCUMULATION)
 from .stepper import (MAX_FACTOR, MIN_FACTOR, SAFETY, dense_coefficients, dense_eval,
                       err_norm, initial_step, save_step, sens_rhs, stage, stage_input)
 from .workspace import Model, allocate, new_records
@@ -135,6 +136,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
     h = initial_step(model, p, sp_idx, fopts, tabI[3], ws) if status == STATUS_END else 0.0
 
     need_f0 = False
+    fresh = True                    # the step starts at the run's start or an event instant
     last_event_t = -np.inf
     consec = 0
     while status == STATUS_END:
@@ -222,11 +224,13 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         found = False
         theta_g = 1.0
         if m > 0:
-            found, theta_g, zeno_event = scan_step(events, kind, p, directions, blank_until,
-                                                   fopts, iopts, t, h, ws)
+            found, theta_g, zeno_event, zeno_kind = scan_step(events, kind, p, directions,
+                                                              blank_until, fopts, iopts, t, h,
+                                                              fresh, ws)
             if zeno_event >= 0:
                 status = STATUS_ZENO
                 info[N_ERR_EVENT] = zeno_event
+                info[N_ERR_KIND] = zeno_kind
                 break
         if found:
             t_stop = t + theta_g * h
@@ -235,13 +239,20 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         else:
             t_stop = t + h
         # ---- dense outputs up to t_stop -----------------------------------------------
-        while k_eval < n_eval and t_eval[k_eval] <= t_stop:
-            th = (t_eval[k_eval] - t) / h
+        # (and up to t_end when the event is at the run's end to rounding: those output
+        # times coincide with the event, so they get the state before its reset, and the run
+        # ends without another step)
+        t_out = t_stop
+        if found and t_end - t_stop <= 10.0 * (np.nextafter(t_stop, np.inf) - t_stop):
+            t_out = t_end
+        while k_eval < n_eval and t_eval[k_eval] <= t_out:
+            th = min((t_eval[k_eval] - t) / h, theta_g)
             dense_eval(kind, Dc, Y, th, n, xs)
             out_x[k_eval] = xs
             out_s[k_eval] = s
             k_eval += 1
         if not found:
+            fresh = False
             for c in range(N):
                 Y[c] = Ynew[c]
             t = t_stop
@@ -276,6 +287,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                                                  event_tol, save_steps, t, ws, log, ne,
                                                  steps, nst)
         need_f0 = True
+        fresh = True
         if t - last_event_t < zeno_dt:
             consec += 1
         else:
@@ -284,6 +296,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         if consec >= zeno_count:
             status = STATUS_ZENO
             info[N_ERR_EVENT] = log.i[ne - 1]
+            info[N_ERR_KIND] = ZENO_ACCUMULATION
             break
         if stop:
             status = STATUS_TERMINAL
