@@ -12,7 +12,7 @@ from walkerlab.validation import is_count, is_real
     ("3", False), (None, False),
 ])
 def test_a_count_is_an_integer_of_at_least_one_and_not_a_bool(value, count):
-    assert bool(is_count(value)) is count
+    assert is_count(value) is count
 
 
 @pytest.mark.parametrize("value, real", [

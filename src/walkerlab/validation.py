@@ -19,6 +19,5 @@ def is_real(value) -> bool:
 
 def is_count(value) -> bool:
     """Whether ``value`` is an integer >= 1: a Python or numpy int, not a bool (``True``
-    would otherwise pass as 1) and not a float (``2.0`` is refused: counts are integers).
-    For a numpy int the answer is a numpy bool (true or false all the same)."""
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= 1
+    would otherwise pass as 1) and not a float (``2.0`` is refused: counts are integers)."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool) and bool(value >= 1)
