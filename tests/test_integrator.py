@@ -265,14 +265,15 @@ def test_a_pending_guard_is_carried_into_a_continued_run():
     p = {"scale": 1e-12}
     whole = wl.integrate(SOFT_GROUND, [0.5, 0.0], 1.5, p=p)
     a = wl.integrate(SOFT_GROUND, [0.5, 0.0], 1.5, p=p, terminal="touchdown")
-    assert a.events.sequence() == ["touchdown"] and a.armed[1] in (1, 2)  # liftoff (pending)
+    # the liftoff: armed, or pending and made so by the touchdown (code 3)
+    assert a.events.sequence() == ["touchdown"] and a.armed[1] in (1, 3)
     b = wl.integrate(SOFT_GROUND, a.x, (a.t, 1.5), s0=a.s, p=p, armed=a.armed)
     assert b.events.sequence() == ["liftoff"]
     assert abs(b.events.t[0] - whole.events.t[1]) < 1e-12
     # by the default rule (disarmed until event_tol deep) the continued run misses it
     assert len(wl.integrate(SOFT_GROUND, a.x, (a.t, 1.5), s0=a.s, p=p).events) == 0
     with pytest.raises(wl.ModelError, match="arming codes"):
-        wl.integrate(SOFT_GROUND, a.x, (a.t, 1.5), s0=a.s, p=p, armed=[0, 3])
+        wl.integrate(SOFT_GROUND, a.x, (a.t, 1.5), s0=a.s, p=p, armed=[0, 4])
 
 
 def test_a_pending_guard_given_on_its_pre_crossing_side_is_armed_at_the_start():
@@ -314,7 +315,7 @@ def test_a_pending_guard_reset_to_the_rounding_level_does_not_fire_on_its_noise(
     for x0, _ in list(_rounded_dips())[::50]:
         whole = wl.integrate(ROUNDED_DIP, x0, 0.01, p=p)
         a = wl.integrate(ROUNDED_DIP, x0, 0.01, p=p, terminal="touchdown")
-        assert a.armed[2] == 2                           # pending, not yet armed
+        assert a.armed[2] == 3                   # pending (made so by the touchdown), not armed
         b = wl.integrate(ROUNDED_DIP, a.x, (a.t, 0.01), s0=a.s, p=p, armed=a.armed)
         assert b.events.sequence() == expected[1:]
         # the guard's rounding error (1e-16 m) over its rate (from 8e-5 m/s) leaves its root

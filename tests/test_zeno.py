@@ -65,9 +65,69 @@ def test_a_guard_left_at_exactly_zero_and_carried_across_fires_at_once():
     can leave a touchdown guard in at the rounding level), the event fires at the start;
     the earlier rule left it unarmed and lost it, and the block decelerated in the wrong
     mode."""
-    tr = wl.integrate(COULOMB, [0.0, BELT], 0.01, s0={"sense": -1}, armed=[0, 2],
+    tr = wl.integrate(COULOMB, [0.0, BELT], 0.01, s0={"sense": -1}, armed=[0, 3],
                       terminal="slower")
     assert tr.events.sequence() == ["slower"] and tr.events.t[0] == 0.0
+
+
+def test_sliding_is_reported_when_zeno_dt_is_zero():
+    """Instants at one time count even with zeno_dt = 0 (they used to count only when
+    strictly closer than zeno_dt, so a sliding motion ran to max_events)."""
+    with pytest.raises(wl.SlidingError):
+        wl.integrate(COULOMB, [0.0, 0.0], 1.0, zeno_dt=0.0, max_events=20_000)
+
+
+@K.rhs_kernel
+def _rising_rhs(x, s, p, out):          # x'' = 1 from x' < 0: x dips and rises; a clock
+    out[0] = x[1]
+    out[1] = 1.0
+    out[2] = 1.0
+
+
+@K.events_kernel
+def _bump_events(x, s, p, out):
+    out[0] = x[0]                       # Z: x crosses zero upwards
+    out[1] = x[2] - p[0]                # A: at clock T1, bumps x by 3e-10 (Z pending, past it)
+    out[2] = x[2] - p[1]                # B: an alarm at clock T2 (identity reset)
+
+
+@K.reset_kernel
+def _bump(i, x, s, p, xo, so):
+    xo[:] = x
+    so[:] = s
+    if i == 1:
+        xo[0] = x[0] + 3e-10
+
+
+#: x dips from 2.5e-7 m to a minimum of −2.5e-10 m at 1 ms, but the bump at 0.5 ms lifts it by
+#: 3e-10 m first, so it stays above zero (5e-11 m at its lowest): Z never crosses
+BUMP = wl.HybridSystem("bump", ("x", "v", "clock"), {"T1": 0.5e-3, "T2": 1.002e-3},
+                       [wl.Event("Z", +1), wl.Event("A", +1), wl.Event("B", +1)],
+                       _rising_rhs, _bump_events, _bump)
+BUMP_X0 = [0.5e-6 - 2.5e-10, -1e-3, 0.0]
+
+
+@pytest.mark.parametrize("extrema", [True, False])
+def test_a_guard_made_pending_at_an_earlier_instant_does_not_fire_at_a_later_one(extrema):
+    """A's reset leaves Z pending on its post-crossing side; an unrelated alarm B later must
+    not fire it (the at-zero rule is for the instant that made it pending), with or without
+    extrema (without them it used to be a spurious Zeno stop)."""
+    tr = wl.integrate(BUMP, BUMP_X0, 2e-3, detect_extrema=extrema)
+    assert tr.events.sequence() == ["A", "B"]
+
+
+def test_a_run_split_at_an_event_instant_detects_the_events_of_the_unsplit_run():
+    p = {"T2": 1.0}                                 # no alarm
+    whole = wl.integrate(BUMP, BUMP_X0, 2e-3, p=p)
+    a = wl.integrate(BUMP, BUMP_X0, 1.002e-3, p=p)
+    b = wl.integrate(BUMP, a.x, (a.t, 2e-3), p=p, armed=a.armed)
+    assert whole.events.sequence() == a.events.sequence() == ["A"]
+    assert b.events.sequence() == []
+    # a run that ends at the instant that made Z pending hands it on as code 3
+    c = wl.integrate(BUMP, BUMP_X0, 2e-3, p=p, terminal="A")
+    assert c.armed[0] == 3
+    d = wl.integrate(BUMP, c.x, (c.t, 2e-3), p=p, armed=c.armed)
+    assert d.events.sequence() == []
 
 
 @K.rhs_kernel
@@ -109,6 +169,14 @@ def test_a_bounce_below_event_tol_is_a_zeno_stop_of_its_own_kind():
     assert err.value.kind == "unarmed_return" and not isinstance(err.value, wl.SlidingError)
     assert "came back through its guard before it could arm" in str(err.value)
     assert err.value.trajectory.events.sequence() == ["impact"]
+
+
+def test_a_bounce_below_event_tol_with_another_event_passing_is_not_called_sliding():
+    """The alarm (an identity reset) fires after the impact and before the unarmed return;
+    the stop that follows is the bounce's, not a sliding motion on the alarm's surface."""
+    with pytest.raises(wl.ZenoError) as err:
+        wl.integrate(BALL, DROP, 1.0, p={"alarm": 1.35e-5}, **LONG)
+    assert not isinstance(err.value, wl.SlidingError) and err.value.kind == "unarmed_return"
 
 
 def test_a_real_event_before_the_zeno_stop_in_the_same_sub_interval_still_fires():

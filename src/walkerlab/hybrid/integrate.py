@@ -352,9 +352,11 @@ def _zeno_error(system, o, traj, where, event, kind_code) -> ZenoError:
     ev = names[event] if event >= 0 else "?"
     last = traj.events[-1] if len(traj.events) else None
     if last is not None and np.array_equal(traj.x, last.x_after):
-        slide = sliding_surface(system, traj.x, traj.s, traj.p, o.event_tol,
-                                along=system.event_gradient(last.index, last.x_before,
-                                                            last.s_before, traj.p))
+        along = system.event_gradient(last.index, last.x_before, last.s_before, traj.p)
+        # the new mode's flow must point back across the surface the last event crossed
+        back = float(along @ system.f(last.x_after, last.s_after, traj.p))
+        slide = (sliding_surface(system, traj.x, traj.s, traj.p, o.event_tol, along=along)
+                 if back * last.transversality < 0.0 else None)
         if slide is not None:
             surface, rate = slide
             return SlidingError(
@@ -413,7 +415,9 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, t_eval=None,
         armed, ``False``/0 disarmed, 2 pending (arms as soon as the event is on the side it
         crosses from by any amount, at once if it starts there, unless it starts within
         ``event_tol`` of zero moving deeper; only for an event with a direction; see
-        :mod:`walkerlab.hybrid.engine`). Bools or integers, not floats. To continue a run
+        :mod:`walkerlab.hybrid.engine`), 3 pending and made so by the instant the run starts
+        at (the at-zero rule of the engine applies to it, as right after that instant's
+        reset). Bools or integers, not floats. To continue a run
         exactly, pass the previous trajectory's ``armed`` (a state reached just before an
         event is otherwise indistinguishable from one just after its reset).
     options : IntegratorOptions or mapping, optional
@@ -452,23 +456,24 @@ def integrate(system: HybridSystem, x0, t_span, *, s0=None, p=None, t_eval=None,
 def _arming_codes(armed, directions: np.ndarray) -> np.ndarray:
     """``armed`` (bools, or the integer codes of ``Trajectory.armed``) as int64 codes.
 
-    A wrong length, a non-integer entry, an unknown code or code 2 (pending) for an event
-    without a direction is a ModelError.
+    A wrong length, a non-integer entry, an unknown code or code 2 or 3 (pending) for an
+    event without a direction is a ModelError.
     """
-    known = (layout.ARM_DISARMED, layout.ARM_ARMED, layout.ARM_PENDING)
+    known = (layout.ARM_DISARMED, layout.ARM_ARMED, layout.ARM_PENDING, layout.ARM_PENDING_FRESH)
     a = np.asarray(armed)
     if a.size and a.dtype != bool and not np.issubdtype(a.dtype, np.integer):
         raise ModelError(f"armed holds bools or the integer arming codes {known} (disarmed, "
-                         f"armed, pending), got {a.ravel().tolist()}")
+                         f"armed, pending, pending since the start), got {a.ravel().tolist()}")
     codes = np.asarray(a, dtype=np.int64).ravel()
     if codes.size != directions.size:
         raise ModelError(f"armed must have one entry per event ({directions.size}), "
                          f"got {codes.size}")
     if not np.all(np.isin(codes, known)):
         raise ModelError(f"armed holds bools or the arming codes {known} (disarmed, armed, "
-                         f"pending), got {a.ravel().tolist()}")
-    undirected = np.flatnonzero((codes == layout.ARM_PENDING) & (directions == 0))
+                         f"pending, pending since the start), got {a.ravel().tolist()}")
+    undirected = np.flatnonzero(((codes == layout.ARM_PENDING)
+                                 | (codes == layout.ARM_PENDING_FRESH)) & (directions == 0))
     if undirected.size:
         raise ModelError(f"armed: events {undirected.tolist()} have no crossing direction, so "
-                         "they cannot be pending (code 2); give 0 or 1")
+                         "they cannot be pending (code 2 or 3); give 0 or 1")
     return codes

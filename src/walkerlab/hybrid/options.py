@@ -77,8 +77,9 @@ class IntegratorOptions:
         Limits; exceeding one raises :class:`~walkerlab.errors.MaxStepsError` or
         :class:`~walkerlab.errors.EventError`.
     zeno_dt, zeno_count : float, int
-        ``zeno_count`` consecutive event instants each closer than ``zeno_dt`` (s) to the
-        previous one raise :class:`~walkerlab.errors.ZenoError`. Caveat: the defaults catch
+        ``zeno_count`` consecutive event instants each at most ``zeno_dt`` (s) after the
+        previous one raise :class:`~walkerlab.errors.ZenoError` (with ``zeno_dt = 0``, only
+        instants at one time count: a motion switching back and forth on a sliding surface). Caveat: the defaults catch
         only a sequence already at nanosecond spacing. Event instants that accumulate in
         finite time (a true Zeno point, such as a compliant walker's toe chattering towards
         a sliding motion) can defeat the event location before that: a liftoff or touchdown

@@ -137,9 +137,10 @@ class Trajectory:
         it is on the side it crosses from by any amount: a guard with a direction that
         another event's reset made defined or moved, such as a contact's liftoff; one held
         within ``event_tol`` of zero right after that reset is 2 too, see
-        :mod:`walkerlab.hybrid.engine`). Pass it
-        as ``armed`` to continue the run exactly; ``armed == 1`` is the mask of armed
-        events (not ``armed`` itself: 2 is true).
+        :mod:`walkerlab.hybrid.engine`), 3 pending and made so by the event instant the run
+        ended at (a terminal event; the at-zero rule applies to it in a continued run).
+        Pass it as ``armed`` to continue the run exactly; ``armed == 1`` is the mask of
+        armed events (not ``armed`` itself: 2 and 3 are true).
     stats : dict
         ``steps``, ``accepted``, ``rejected``, ``rhs_evaluations``, ``events``.
     """

@@ -57,7 +57,8 @@ Algorithm
   made) has its crossing refined from the sub-interval's start, as before; a guard at
   rest at its zero (rate below the rounding level of the 2e-7 s difference) is armed at
   any depth; a held event is not searched in a sub-interval that starts in its blanking.
-* At zero: a pending event that an event instant (or the start of the run) leaves at its
+* At zero: a pending event that an event instant made pending (or that is given pending
+  with code 3 at the start, as a run that ended at that instant returns it) and left at its
   guard, or past it by at most ``event_tol`` — not on the side it crosses from, so not armed
   — and that the first sample sub-interval after that instant carries more than
   ``event_tol`` past its guard is searched for an excursion to the side it crosses from; with
@@ -70,7 +71,8 @@ Algorithm
   searched for, and such an event is a Zeno stop of its own kind. Caveat: a guard that
   drifts away from zero more slowly than that first sub-interval is not covered.
 * Continuing a run: the arming state can be passed in (``armed0``: 1 armed, 0 disarmed,
-  2 pending, −1 by the rule above) and is returned, so that a run split into pieces
+  2 pending, 3 pending and made so by the instant the run starts at, −1 by the rule above)
+  and is returned, so that a run split into pieces
   detects exactly the events of the unsplit run. A pending event given on its
   pre-crossing side is armed at the start by the same rule, as it would be after a reset.
 * Blanking: an event can be ignored until a given time (``blank_until``), e.g. a Poincaré

@@ -5,7 +5,7 @@ closest approaches). The rules are those of :mod:`walkerlab.hybrid.engine`."""
 import numpy as np
 import numba as nb
 
-from .layout import (ARM_ARMED, ARM_PENDING, F_EVENT_TOL, F_SIMUL_TOL, F_TIME_TOL, I_EXTREMA,
+from .layout import (ARM_ARMED, ARM_PENDING, ARM_PENDING_FRESH, F_EVENT_TOL, F_SIMUL_TOL, F_TIME_TOL, I_EXTREMA,
                      I_SAMPLES, ZENO_AT_ZERO, ZENO_UNARMED_RETURN)
 from .stepper import dense_eval
 
@@ -130,9 +130,11 @@ def _extremum(events, kind, Dc, Y0, n, s, p, xw, hw, i, sgn, ta, tb, tol, target
 def arm_at_start(events, p, directions, armed0, event_tol, ws):
     """The arming of the events at the start from ``ws.Y`` (with its rate in ``ws.K[0]``):
     ``armed0`` where it is given (``>= 0``), else by the ``event_tol`` rule; into
-    ``ws.armed``, ``ws.pending``, ``ws.held``, with the event values in ``ws.hcur``."""
+    ``ws.armed``, ``ws.pending``, ``ws.held``, ``ws.fresh_pending``, with the event values in
+    ``ws.hcur``."""
     n = ws.xs.size
     armed, pending, held, hcur = ws.armed, ws.pending, ws.held, ws.hcur
+    fresh_pending = ws.fresh_pending
     h_ahead, h_behind = ws.h_ahead, ws.h_behind
     events(ws.Y[:n], ws.s, p, hcur)
     guard_motion(events, ws.Y[:n], ws.K[0, :n], ws.s, p, n, ws.xs, h_ahead, h_behind)
@@ -140,12 +142,14 @@ def arm_at_start(events, p, directions, armed0, event_tol, ws):
         v = hcur[i]
         if armed0[i] >= 0:
             armed[i] = armed0[i] == ARM_ARMED and not np.isnan(v)
-            pending[i] = armed0[i] == ARM_PENDING and directions[i] != 0
+            pending[i] = ((armed0[i] == ARM_PENDING or armed0[i] == ARM_PENDING_FRESH)
+                          and directions[i] != 0)
             if pending[i] and pending_arms(directions[i], v, h_ahead[i] - h_behind[i],
                                            event_tol):
                 armed[i] = True             # on its pre-crossing side: armed, as after
                 pending[i] = False          # a reset
             held[i] = pending[i] and directions[i] * v < 0.0
+            fresh_pending[i] = pending[i] and armed0[i] == ARM_PENDING_FRESH
         elif directions[i] == 0:
             armed[i] = abs(v) > event_tol
         else:
@@ -157,8 +161,8 @@ def arm_at_start(events, p, directions, armed0, event_tol, ws):
 def arm_after_instant(rhs, events, p, directions, event_tol, ws):
     """The arming of the events after the resets of an event instant (applied ones in
     ``ws.applied``, the event values before the resets in ``ws.hbefore``): into
-    ``ws.armed``, ``ws.pending``, ``ws.held``, ``ws.leaving``, with the event values after
-    the resets in ``ws.hcur``."""
+    ``ws.armed``, ``ws.pending``, ``ws.held``, ``ws.fresh_pending``, ``ws.leaving``, with the
+    event values after the resets in ``ws.hcur``."""
     n = ws.xs.size
     m = directions.size
     Y, s, xb, fb, xs = ws.Y, ws.s, ws.xb, ws.fb, ws.xs
@@ -170,9 +174,11 @@ def arm_after_instant(rhs, events, p, directions, event_tol, ws):
         xb[c] = Y[c]
     rhs(xb, s, p, fb)
     guard_motion(events, xb, fb, s, p, n, xs, h_ahead, h_behind)
+    fresh_pending = ws.fresh_pending
     for i in range(m):
         v = hcur[i]
         d = directions[i]
+        fresh_pending[i] = False
         if np.isnan(v):
             armed[i] = False                # undefined: keeps its pending flag, as in
             if applied[i]:                  # the scan, unless it has just fired
@@ -192,6 +198,8 @@ def arm_after_instant(rhs, events, p, directions, event_tol, ws):
             if np.isnan(hbefore[i]) or abs(v - hbefore[i]) > event_tol or held[i]:
                 pending[i] = True
                 armed[i] = pending_arms(d, v, h_ahead[i] - h_behind[i], event_tol)
+                # made pending by this instant (not a hold carried from an earlier one)
+                fresh_pending[i] = np.isnan(hbefore[i]) or abs(v - hbefore[i]) > event_tol
             elif pending[i]:
                 armed[i] = d * v < 0.0
             else:
@@ -199,6 +207,7 @@ def arm_after_instant(rhs, events, p, directions, event_tol, ws):
             if armed[i]:
                 pending[i] = False
         held[i] = pending[i] and d * v < 0.0
+        fresh_pending[i] = fresh_pending[i] and pending[i]
     # guard velocity just after the reset: an event whose motion now heads back to the
     # side it crosses from (a bounce) must arm again before it can be crossed; crossing
     # back without arming means the bounces fell below event_tol (chattering)
@@ -279,11 +288,9 @@ def _simultaneous(cand_flag, cand_theta, window):
 
 
 @nb.njit(cache=True, inline='always')
-def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, fresh, ws):
+def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, ws):
     """Scan the accepted step from ``t`` to ``t + h`` (dense-output coefficients in
     ``ws.Dc``, from ``ws.Y``) for event roots.
-
-    ``fresh``: the step starts at an event instant or at the start of the run.
 
     Samples the event functions at ``iopts[I_SAMPLES]`` sub-intervals (into ``ws.hs``, with
     their time derivatives in ``ws.hd`` where an interior extremum may matter), arms events
@@ -376,16 +383,17 @@ def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, fres
                 # crosses from, whether or not the sampled rates show it
                 held_across = (held[i] and d * a < 0.0 and d * b >= 0.0
                                and t + ta * h >= blank_until[i])
-                # a pending event that the instant this step starts at (another reset, or
-                # the start of the run) left at its guard, or past it by at most event_tol
+                # a pending event that the instant this step starts at made pending (another
+                # event's reset, or a resumed run's start) and left at its guard, or past it
+                # by at most event_tol
                 # (rounding, not a crossing), and that the step's first sub-interval carries
                 # more than event_tol past it: unless the sub-interval has an excursion to
                 # the side it crosses from (then it crosses after it), the flow carried it
                 # across at that instant, and it fires there (with extrema off no excursion
                 # is searched for: a Zeno stop, rather than a guess)
-                at_zero_across = (fresh and j == 0 and pending[i] and not held[i] and d != 0
-                                  and 0.0 <= d * a <= event_tol and d * b > event_tol
-                                  and t >= blank_until[i])
+                at_zero_across = (j == 0 and ws.fresh_pending[i] and pending[i] and not held[i]
+                                  and d != 0 and 0.0 <= d * a <= event_tol
+                                  and d * b > event_tol and t >= blank_until[i])
                 if extrema:
                     for sgn in (1, -1):
                         if d != 0 and sgn != -d:
@@ -425,8 +433,11 @@ def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, fres
                 if at_zero_across or (leaving[i] and d * b > event_tol):
                     # crossed unseen: at its zero with extrema off, or back through the
                     # guard unarmed after a bounce; θ where it went event_tol past its zero
-                    th_z = _level_theta(events, kind, Dc, Y, n, s, p, xs, hw, i, d, ta, tb,
-                                        event_tol, tol_theta)
+                    if d * a > event_tol:       # already past it at the sub-interval's start
+                        th_z = ta
+                    else:
+                        th_z = _level_theta(events, kind, Dc, Y, n, s, p, xs, hw, i, d, ta, tb,
+                                            event_tol, tol_theta)
                     if zeno_event < 0 or th_z < theta_z:
                         zeno_event = i
                         zeno_kind = ZENO_AT_ZERO if at_zero_across else ZENO_UNARMED_RETURN

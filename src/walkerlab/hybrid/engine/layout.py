@@ -19,6 +19,9 @@ STATUS_NAMES = {STATUS_END: "end", STATUS_TERMINAL: "terminal", STATUS_MAX_STEPS
 ARM_DISARMED = 0
 ARM_ARMED = 1
 ARM_PENDING = 2
+#: pending, and made so by the instant the run starts at (a run resumed at an event instant,
+#: as the earlier run's ``armed`` returns it): the at-zero rule applies to it
+ARM_PENDING_FRESH = 3
 
 # layout of the float options
 F_RTOL, F_ATOL, F_H0, F_HMAX, F_EVENT_TOL, F_TIME_TOL, F_SIMUL_TOL, F_ZENO_DT, F_T0, F_TEND = range(10)

@@ -15,9 +15,9 @@ from .._nrt import borrowed, keep_alive
 from ..kernels import EVENT_GRAD_TYPE, JAC_TYPE, RESET_JAC_TYPE, RESET_TYPE, RHS_TYPE
 from .guards import arm_at_start, scan_step
 from .jumps import apply_events
-from .layout import (ARM_ARMED, ARM_DISARMED, ARM_PENDING, F_ATOL, F_EVENT_TOL, F_HMAX,
-                     F_RTOL, F_T0, F_TEND, F_ZENO_DT, I_MAX_EVENTS, I_MAX_STEPS, I_SAMPLES,
-                     I_SAVE_STEPS, I_ZENO_COUNT, N_ACCEPTED, N_ERR_EVENT, N_ERR_KIND, N_REJECTED,
+from .layout import (ARM_ARMED, ARM_DISARMED, ARM_PENDING, ARM_PENDING_FRESH, F_ATOL,
+                     F_EVENT_TOL, F_HMAX, F_RTOL, F_T0, F_TEND, F_ZENO_DT, I_MAX_EVENTS,
+                     I_MAX_STEPS, I_SAMPLES, I_SAVE_STEPS, I_ZENO_COUNT, N_ACCEPTED, N_ERR_EVENT, N_ERR_KIND, N_REJECTED,
                      N_RHS, N_STEPS, STATUS_END, STATUS_MAX_EVENTS, STATUS_MAX_STEPS,
                      STATUS_NONFINITE, STATUS_STEP_TOO_SMALL, STATUS_TERMINAL, STATUS_ZENO,
                      ZENO_ACCUMULATION)
@@ -136,7 +136,6 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
     h = initial_step(model, p, sp_idx, fopts, tabI[3], ws) if status == STATUS_END else 0.0
 
     need_f0 = False
-    fresh = True                    # the step starts at the run's start or an event instant
     last_event_t = -np.inf
     consec = 0
     while status == STATUS_END:
@@ -226,7 +225,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         if m > 0:
             found, theta_g, zeno_event, zeno_kind = scan_step(events, kind, p, directions,
                                                               blank_until, fopts, iopts, t, h,
-                                                              fresh, ws)
+                                                              ws)
             if zeno_event >= 0:
                 status = STATUS_ZENO
                 info[N_ERR_EVENT] = zeno_event
@@ -252,7 +251,6 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
             out_s[k_eval] = s
             k_eval += 1
         if not found:
-            fresh = False
             for c in range(N):
                 Y[c] = Ynew[c]
             t = t_stop
@@ -262,6 +260,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                 hcur[i] = hs[ns, i]
                 armed[i] = armed_scan[i]
                 held[i] = False
+                ws.fresh_pending[i] = False
                 if armed[i]:
                     leaving[i] = False
                     pending[i] = False
@@ -287,8 +286,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
                                                  event_tol, save_steps, t, ws, log, ne,
                                                  steps, nst)
         need_f0 = True
-        fresh = True
-        if t - last_event_t < zeno_dt:
+        if t - last_event_t <= zeno_dt:
             consec += 1
         else:
             consec = 0
@@ -312,7 +310,7 @@ def integrate_core(rhs, jac, rhs_p, events, egrad, egrad_p, reset, rjac, rjac_p,
         if armed[i]:
             arming[i] = ARM_ARMED
         elif pending[i]:
-            arming[i] = ARM_PENDING
+            arming[i] = ARM_PENDING_FRESH if ws.fresh_pending[i] else ARM_PENDING
     result = (status, owned.info, t, Y[:n].copy(), s.copy(), S, owned.S_pre, owned.occ,
               log.t[:ne].copy(), log.i[:ne].copy(), log.xb[:ne].copy(), log.xa[:ne].copy(),
               log.sb[:ne].copy(), log.sa[:ne].copy(), log.tr[:ne].copy(),

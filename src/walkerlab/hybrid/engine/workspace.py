@@ -23,14 +23,16 @@ Model = namedtuple("Model", "rhs jac rhs_p events egrad egrad_p reset rjac rjac_
 #:   ``hcur`` at the current point, ``hbefore`` before an instant's resets,
 #:   ``h_ahead``/``h_behind`` along the flow (:func:`~.guards.guard_motion`);
 #: * arming (bools per event): ``armed``, ``armed_scan`` (during a step's scan),
-#:   ``pending``, ``held`` (see the module docstring of :mod:`walkerlab.hybrid.engine`),
+#:   ``pending``, ``held``, ``fresh_pending`` (made pending by the instant the current step
+#:   starts at; see the module docstring of :mod:`walkerlab.hybrid.engine`),
 #:   ``leaving`` (bounced, must arm before it crosses again), ``cand_flag``/``cand_theta``
 #:   (roots found in this step and their step fractions), ``applied`` (fired this instant);
 #: * results: ``occ`` occurrences, ``S_pre`` the sensitivities before the last reset,
 #:   ``clear_v``/``clear_t``/``clear_x`` closest approaches, ``info`` the counters.
 Workspace = namedtuple("Workspace", (
     "Y s K Ynew Ytmp Dc J Jp_full Jp_fd w1 w2 wx wp xs xb fb hw hs hd hcur hbefore h_ahead "
-    "h_behind armed armed_scan pending held cand_theta cand_flag applied leaving occ S_pre "
+    "h_behind armed armed_scan pending held fresh_pending cand_theta cand_flag applied leaving "
+    "occ S_pre "
     "clear_v clear_t clear_x info"))
 
 #: the event log: time, index, states and discrete states before and after, transversality
@@ -62,6 +64,7 @@ def allocate(x0, s0, S0, p, m, n_stages_total, n_coefficients, samples, nsp):
         hbefore=np.empty(m), h_ahead=np.empty(m), h_behind=np.empty(m),
         armed=np.zeros(m, dtype=np.bool_), armed_scan=np.zeros(m, dtype=np.bool_),
         pending=np.zeros(m, dtype=np.bool_), held=np.zeros(m, dtype=np.bool_),
+        fresh_pending=np.zeros(m, dtype=np.bool_),
         cand_theta=np.empty(m), cand_flag=np.zeros(m, dtype=np.bool_),
         applied=np.zeros(m, dtype=np.bool_), leaving=np.zeros(m, dtype=np.bool_),
         occ=np.zeros(m, dtype=np.int64), S_pre=np.zeros((n, kt)), clear_v=np.full(m, np.inf),
