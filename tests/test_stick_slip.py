@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import walkerlab as wl
-from walkerlab.conformance import check_kernels, check_monodromy
+from walkerlab.conformance import check_kernels
 from walkerlab.mechanics import friction
 from walkerlab.models import belt_force, stick_slip_cycle, stick_slip_oscillator
 

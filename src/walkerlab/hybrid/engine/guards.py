@@ -5,8 +5,8 @@ closest approaches). The rules are those of :mod:`walkerlab.hybrid.engine`."""
 import numpy as np
 import numba as nb
 
-from .layout import (ARM_ARMED, ARM_PENDING, ARM_PENDING_FRESH, F_EVENT_TOL, F_SIMUL_TOL, F_TIME_TOL, I_EXTREMA,
-                     I_SAMPLES, ZENO_AT_ZERO, ZENO_UNARMED_RETURN)
+from .layout import (ARM_ARMED, ARM_PENDING, ARM_PENDING_FRESH, F_EVENT_TOL, F_SIMUL_TOL,
+                     F_TIME_TOL, I_EXTREMA, I_SAMPLES, ZENO_AT_ZERO, ZENO_UNARMED_RETURN)
 from .stepper import dense_eval
 
 
@@ -385,12 +385,11 @@ def scan_step(events, kind, p, directions, blank_until, fopts, iopts, t, h, ws):
                                and t + ta * h >= blank_until[i])
                 # a pending event that the instant this step starts at made pending (another
                 # event's reset, or a resumed run's start) and left at its guard, or past it
-                # by at most event_tol
-                # (rounding, not a crossing), and that the step's first sub-interval carries
-                # more than event_tol past it: unless the sub-interval has an excursion to
-                # the side it crosses from (then it crosses after it), the flow carried it
-                # across at that instant, and it fires there (with extrema off no excursion
-                # is searched for: a Zeno stop, rather than a guess)
+                # by at most event_tol (rounding, not a crossing), and that the step's first
+                # sub-interval carries more than event_tol past it: unless the sub-interval
+                # has an excursion to the side it crosses from (then it crosses after it),
+                # the flow carried it across at that instant, and it fires there (with
+                # extrema off no excursion is searched for: a Zeno stop, rather than a guess)
                 at_zero_across = (j == 0 and ws.fresh_pending[i] and pending[i] and not held[i]
                                   and d != 0 and 0.0 <= d * a <= event_tol
                                   and d * b > event_tol and t >= blank_until[i])

@@ -17,10 +17,10 @@ from .guards import arm_at_start, scan_step
 from .jumps import apply_events
 from .layout import (ARM_ARMED, ARM_DISARMED, ARM_PENDING, ARM_PENDING_FRESH, F_ATOL,
                      F_EVENT_TOL, F_HMAX, F_RTOL, F_T0, F_TEND, F_ZENO_DT, I_MAX_EVENTS,
-                     I_MAX_STEPS, I_SAMPLES, I_SAVE_STEPS, I_ZENO_COUNT, N_ACCEPTED, N_ERR_EVENT, N_ERR_KIND, N_REJECTED,
-                     N_RHS, N_STEPS, STATUS_END, STATUS_MAX_EVENTS, STATUS_MAX_STEPS,
-                     STATUS_NONFINITE, STATUS_STEP_TOO_SMALL, STATUS_TERMINAL, STATUS_ZENO,
-                     ZENO_ACCUMULATION)
+                     I_MAX_STEPS, I_SAMPLES, I_SAVE_STEPS, I_ZENO_COUNT, N_ACCEPTED,
+                     N_ERR_EVENT, N_ERR_KIND, N_REJECTED, N_RHS, N_STEPS, STATUS_END,
+                     STATUS_MAX_EVENTS, STATUS_MAX_STEPS, STATUS_NONFINITE,
+                     STATUS_STEP_TOO_SMALL, STATUS_TERMINAL, STATUS_ZENO, ZENO_ACCUMULATION)
 from .stepper import (MAX_FACTOR, MIN_FACTOR, SAFETY, dense_coefficients, dense_eval,
                       err_norm, initial_step, save_step, sens_rhs, stage, stage_input)
 from .workspace import Model, allocate, new_records
